@@ -1,0 +1,98 @@
+"""Rigid poses as the studio passes them around: a position and a wxyz quaternion.
+
+Every layer speaks :class:`Pose` (task files, the dialogue, the robot interface,
+MQTT payloads), so the JSON form ``{"position": [x, y, z], "wxyz": [w, x, y, z]}``
+is defined once here. The maths is delegated to ``viser.transforms`` rather than
+hand-rolled quaternion code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import viser.transforms as tf
+
+#: The gripper pointing straight down (TCP z axis along world -z), jaws along world y.
+DOWN_WXYZ = (0.0, 1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A rigid transform: ``position`` in metres, orientation as a unit ``wxyz`` quaternion."""
+
+    position: tuple[float, float, float]
+    wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    @staticmethod
+    def from_se3(se3: tf.SE3) -> Pose:
+        params = np.asarray(se3.wxyz_xyz, dtype=float)
+        q = params[:4] / np.linalg.norm(params[:4])
+        if q[0] < 0:  # one canonical sign, so equal poses compare equal
+            q = -q
+        return Pose(tuple(float(v) for v in params[4:]), tuple(float(v) for v in q))  # type: ignore[arg-type]
+
+    @staticmethod
+    def from_matrix(matrix: np.ndarray) -> Pose:
+        return Pose.from_se3(tf.SE3.from_matrix(np.asarray(matrix, dtype=float)))
+
+    @staticmethod
+    def from_xyz_yaw(position: Any, yaw_rad: float = 0.0) -> Pose:
+        rot = tf.SO3.from_z_radians(float(yaw_rad))
+        return Pose.from_se3(tf.SE3.from_rotation_and_translation(rot, np.asarray(position, float)))
+
+    def se3(self) -> tf.SE3:
+        return tf.SE3(np.concatenate([np.asarray(self.wxyz, float), np.asarray(self.position, float)]))
+
+    def matrix(self) -> np.ndarray:
+        return self.se3().as_matrix()
+
+    def compose(self, other: Pose) -> Pose:
+        """``self @ other``: ``other`` expressed in the frame ``self``."""
+        return Pose.from_se3(self.se3() @ other.se3())
+
+    def inverse(self) -> Pose:
+        return Pose.from_se3(self.se3().inverse())
+
+    def relative_to(self, frame: Pose) -> Pose:
+        """This pose expressed in ``frame`` (so that it can follow the frame when it moves)."""
+        return frame.inverse().compose(self)
+
+    def translated(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> Pose:
+        p = np.asarray(self.position) + (dx, dy, dz)
+        return Pose(tuple(float(v) for v in p), self.wxyz)  # type: ignore[arg-type]
+
+    def distance(self, other: Pose) -> tuple[float, float]:
+        """Position error in metres and rotation error in radians."""
+        dp = float(np.linalg.norm(np.subtract(self.position, other.position)))
+        dq = abs(float(np.dot(self.wxyz, other.wxyz)))
+        return dp, 2.0 * float(np.arccos(min(1.0, dq)))
+
+    def to_json(self) -> dict[str, list[float]]:
+        return {"position": [round(v, 6) for v in self.position], "wxyz": [round(v, 6) for v in self.wxyz]}
+
+    @staticmethod
+    def from_json(data: Any) -> Pose:
+        """Read ``{"position": [...], "wxyz": [...]}``; raises ``ValueError`` with a reason."""
+        if not isinstance(data, dict):
+            raise ValueError("a pose must be an object with 'position' and 'wxyz'")
+        pos = data.get("position")
+        wxyz = data.get("wxyz", [1.0, 0.0, 0.0, 0.0])
+        if not _is_numbers(pos, 3):
+            raise ValueError("'position' must be three numbers [x, y, z] in metres")
+        if not _is_numbers(wxyz, 4):
+            raise ValueError("'wxyz' must be four numbers [w, x, y, z]")
+        q = np.asarray(wxyz, float)
+        norm = float(np.linalg.norm(q))
+        if not np.isfinite(norm) or norm < 1e-9:
+            raise ValueError("'wxyz' must be a non-zero quaternion")
+        return Pose.from_se3(tf.SE3(np.concatenate([q / norm, np.asarray(pos, float)])))
+
+
+def _is_numbers(value: Any, n: int) -> bool:
+    return (
+        isinstance(value, (list, tuple))
+        and len(value) == n
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in value)
+    )

@@ -1,0 +1,287 @@
+"""Scenes and their digital twins: load, validate, look up by name.
+
+A scene file (``teachin-scene/1``, schema in ``static/scene.schema.json``) lists
+the things a person can point at and talk about. Everything downstream (the
+simulation, the language vocabulary, the pointing resolver) is built from a
+:class:`Scene`, never from a hard-coded default, so any work cell works.
+
+A bad file raises :class:`SceneError` with one message naming the file, the twin
+and the field; nothing is half-loaded.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+
+from studio.paths import SCENES_DIR, STATIC_DIR
+from studio.pose import Pose
+
+FORMAT = "teachin-scene/1"
+DEFAULT_SCENE = SCENES_DIR / "workbench.json"
+#: Beyond this horizontal distance from the base the UR-10 cannot grasp from above.
+UR10_GRASP_REACH = 1.15
+_DEFAULT_SIZE = (0.05, 0.05, 0.05)
+
+
+class SceneError(ValueError):
+    """A scene file that cannot be loaded; the message says file, twin and field."""
+
+
+@dataclass(frozen=True)
+class Twin:
+    """A digital twin: something in the cell a person can refer to."""
+
+    id: str
+    name: str
+    synonyms: tuple[str, ...] = ()
+    color: str | None = None
+    shape: str = "box"
+    size: tuple[float, float, float] = _DEFAULT_SIZE
+    mesh: str | None = None
+    mesh_scale: float = 1.0
+    mesh_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    position: tuple[float, float, float] = (0.6, 0.0, 0.025)
+    yaw: float = 0.0
+    mass: float = 0.1
+    graspable: bool = True
+    container: bool = False
+    surface: bool = False
+    static: bool = False
+    wall: float = 0.01
+
+    @property
+    def nouns(self) -> tuple[str, ...]:
+        """The head noun and its synonyms: every word a person may call it by."""
+        return (self.name, *self.synonyms)
+
+    @property
+    def is_destination(self) -> bool:
+        return self.container or self.surface
+
+    @property
+    def pose(self) -> Pose:
+        return Pose.from_xyz_yaw(self.position, math.radians(self.yaw))
+
+    @property
+    def top_z(self) -> float:
+        return self.position[2] + self.size[2] / 2.0
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A loaded scene. ``content_hash`` identifies it in taught-task files."""
+
+    name: str
+    twins: tuple[Twin, ...]
+    robot_base: Pose = field(default_factory=lambda: Pose((0.0, 0.0, 0.0)))
+    person_position: tuple[float, float, float] = (1.45, 0.0, 0.45)
+    path: Path | None = None
+    content_hash: str = ""
+    description: str = ""
+
+    def twin(self, twin_id: str) -> Twin:
+        for t in self.twins:
+            if t.id == twin_id:
+                return t
+        raise KeyError(twin_id)
+
+    def has(self, twin_id: str) -> bool:
+        return any(t.id == twin_id for t in self.twins)
+
+    @property
+    def ids(self) -> tuple[str, ...]:
+        return tuple(t.id for t in self.twins)
+
+    @property
+    def graspable(self) -> tuple[Twin, ...]:
+        return tuple(t for t in self.twins if t.graspable)
+
+    @property
+    def destinations(self) -> tuple[Twin, ...]:
+        return tuple(t for t in self.twins if t.is_destination)
+
+    def base_file_dir(self) -> Path:
+        return self.path.parent if self.path else SCENES_DIR
+
+
+def load_scene(path: str | Path | None = None) -> Scene:
+    """Load and validate a scene file (the default work bench when ``path`` is None)."""
+    path = Path(path) if path is not None else DEFAULT_SCENE
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(f"{path}: no such scene file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"{path}: cannot read the scene file ({exc})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneError(f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    return scene_from_dict(data, path=path)
+
+
+def scene_from_dict(data: Any, path: Path | None = None) -> Scene:
+    """Validate a parsed scene document and build the :class:`Scene`."""
+    where = str(path) if path else "<scene>"
+    _validate_schema(data, where)
+    twins = tuple(_twin_from_dict(t, where) for t in data["twins"])
+    _check_unique_ids(twins, where)
+    base_dir = path.parent if path else SCENES_DIR
+    for t in twins:
+        _check_mesh(t, base_dir, where)
+    robot = data.get("robot", {})
+    base = Pose.from_xyz_yaw(robot.get("position", [0.0, 0.0, 0.0]), math.radians(robot.get("yaw", 0.0)))
+    person = tuple(float(v) for v in data.get("person", {}).get("position", (1.45, 0.0, 0.45)))
+    scene = Scene(
+        name=data["name"],
+        twins=twins,
+        robot_base=base,
+        person_position=person,  # type: ignore[arg-type]
+        path=path,
+        content_hash=content_hash(data),
+        description=data.get("description", ""),
+    )
+    _warn_out_of_reach(scene, where)
+    return scene
+
+
+def content_hash(data: Any) -> str:
+    """sha256 of the canonical JSON of a scene document: same content, same hash."""
+    canonical = json.dumps(data, sort_keys=True, separators=(",", ":"))
+    return "sha256:" + hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def _validate_schema(data: Any, where: str) -> None:
+    validator = jsonschema.Draft202012Validator(_schema())
+    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
+    if not errors:
+        return
+    err = errors[0]
+    raise SceneError(f"{where}: {_describe_location(data, list(err.absolute_path))}: {_describe_error(err)}")
+
+
+def _describe_location(data: Any, path: list[Any]) -> str:
+    """'twin 'red_cube', field 'size'' rather than a JSON pointer."""
+    if len(path) >= 2 and path[0] == "twins" and isinstance(path[1], int):
+        twin = data["twins"][path[1]]
+        label = f"twin '{twin['id']}'" if isinstance(twin, dict) and isinstance(twin.get("id"), str) else f"twin #{path[1] + 1}"
+        rest = path[2:]
+        return f"{label}, field '{rest[0]}'" if rest else label
+    if path:
+        return f"field '{'.'.join(str(p) for p in path)}'"
+    return "top level"
+
+
+def _describe_error(err: jsonschema.ValidationError) -> str:
+    if err.validator == "required":
+        missing = err.message.split("'")[1] if "'" in err.message else err.message
+        return f"missing required field '{missing}'"
+    if err.validator == "additionalProperties":
+        return f"unknown field ({err.message})"
+    if err.validator == "type":
+        return f"must be of type {err.validator_value}, got {json.dumps(err.instance)[:40]}"
+    if err.validator == "const":
+        return f"must be {json.dumps(err.validator_value)}"
+    if err.validator == "enum":
+        return f"must be one of {', '.join(map(str, err.validator_value))}, got {json.dumps(err.instance)[:40]}"
+    return err.message
+
+
+def _twin_from_dict(d: dict[str, Any], where: str) -> Twin:
+    container = bool(d.get("container", False))
+    surface = bool(d.get("surface", False))
+    shape = d.get("shape", "mesh" if "mesh" in d else "box")
+    size = tuple(float(v) for v in d.get("size", _DEFAULT_SIZE))
+    if "position" in d:
+        position = tuple(float(v) for v in d["position"])
+    else:
+        position = (0.6, 0.0, size[2] / 2.0)
+    if shape == "mesh" and "mesh" not in d:
+        raise SceneError(f"{where}: twin '{d['id']}', field 'mesh': shape 'mesh' needs a mesh file")
+    return Twin(
+        id=d["id"],
+        name=" ".join(d["name"].lower().split()),
+        synonyms=tuple(" ".join(s.lower().split()) for s in d.get("synonyms", [])),
+        color=d["color"].lower() if "color" in d else None,
+        shape=shape,
+        size=size,  # type: ignore[arg-type]
+        mesh=d.get("mesh"),
+        mesh_scale=float(d.get("mesh_scale", 1.0)),
+        mesh_rpy=tuple(float(v) for v in d.get("mesh_rpy", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
+        grasp_offset=tuple(float(v) for v in d.get("grasp_offset", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
+        position=position,  # type: ignore[arg-type]
+        yaw=float(d.get("yaw", 0.0)),
+        mass=float(d.get("mass", _default_mass(shape, size))),
+        graspable=bool(d.get("graspable", not (container or surface))),
+        container=container,
+        surface=surface,
+        static=bool(d.get("static", container or surface)),
+        wall=float(d.get("wall", 0.01)),
+    )
+
+
+def _default_mass(shape: str, size: tuple[float, ...]) -> float:
+    """Plastic-like density (~400 kg/m3), kept within what a gripper can hold."""
+    volume = size[0] * size[1] * size[2]
+    if shape == "cylinder":
+        volume *= math.pi / 4
+    elif shape == "sphere":
+        volume *= math.pi / 6
+    return float(min(1.0, max(0.02, 400.0 * volume)))
+
+
+def _check_unique_ids(twins: tuple[Twin, ...], where: str) -> None:
+    seen: set[str] = set()
+    for t in twins:
+        if t.id in seen:
+            raise SceneError(f"{where}: twin '{t.id}', field 'id': duplicate id (ids must be unique)")
+        seen.add(t.id)
+
+
+def _check_mesh(t: Twin, base_dir: Path, where: str) -> None:
+    if t.shape != "mesh" or t.mesh is None:
+        return
+    if resolve_mesh(t.mesh, base_dir) is None:
+        raise SceneError(
+            f"{where}: twin '{t.id}', field 'mesh': file '{t.mesh}' not found next to the scene or in pybullet_data"
+        )
+
+
+def resolve_mesh(name: str, base_dir: Path) -> Path | None:
+    """A mesh path relative to the scene file, else from pybullet_data."""
+    local = (base_dir / name).resolve()
+    if local.is_file():
+        return local
+    import pybullet_data
+
+    data = Path(pybullet_data.getDataPath()) / name
+    return data if data.is_file() else None
+
+
+def _warn_out_of_reach(scene: Scene, where: str) -> None:
+    base = scene.robot_base.position
+    for t in scene.twins:
+        if t.is_destination and t.surface and t.size[0] > 0.5:
+            continue  # a large surface such as the table is partly reachable by nature
+        d = math.hypot(t.position[0] - base[0], t.position[1] - base[1])
+        if d > UR10_GRASP_REACH:
+            warnings.warn(f"{where}: twin '{t.id}' is {d:.2f} m from the robot, beyond its reach", stacklevel=3)
+
+
+def _schema() -> dict[str, Any]:
+    global _SCHEMA_CACHE
+    if _SCHEMA_CACHE is None:
+        _SCHEMA_CACHE = json.loads((STATIC_DIR / "scene.schema.json").read_text())
+    return _SCHEMA_CACHE
+
+
+_SCHEMA_CACHE: dict[str, Any] | None = None
