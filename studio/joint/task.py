@@ -124,7 +124,7 @@ class JointState:
     x2: float  # robot's phase-2 state: > 0 "I place it myself", < 0 "I pass"
     coactor_x1: float
     coactor_x2: float
-    robot_goal: tuple[float, float]
+    robot_goal: tuple[float, float]  # the goal the robot steered towards on the last step
     cycles: int
     pickups: dict[str, int]
     passes: dict[str, int]
