@@ -66,8 +66,9 @@ class Pose:
     def distance(self, other: Pose) -> tuple[float, float]:
         """Position error in metres and rotation error in radians."""
         dp = float(np.linalg.norm(np.subtract(self.position, other.position)))
-        dq = abs(float(np.dot(self.wxyz, other.wxyz)))
-        return dp, 2.0 * float(np.arccos(min(1.0, dq)))
+        rel = (self.se3().rotation().inverse() @ other.se3().rotation()).wxyz
+        angle = 2.0 * float(np.arctan2(np.linalg.norm(rel[1:]), abs(rel[0])))
+        return dp, angle
 
     def to_json(self) -> dict[str, list[float]]:
         return {"position": [round(v, 6) for v in self.position], "wxyz": [round(v, 6) for v in self.wxyz]}

@@ -34,7 +34,9 @@ class Command:
 
     - ``move``: TCP to ``pose`` (world frame) along a smooth joint-space path;
       ``until_contact`` stops early when the held object or the fingers touch
-      something (a guarded move, for placing); ``speed`` scales the joint speed limits.
+      something (a guarded move, for placing); ``linear`` keeps the TCP on a straight
+      line (approach, lift, lowering); ``watch_held`` names the object that must stay
+      in the gripper (else the result is ``dropped``); ``speed`` scales the joint speed limits.
     - ``move_joints``: to the joint vector ``joints`` (radians).
     - ``open``; ``close`` with ``force`` newtons; ``stop`` halts whatever runs.
     """
@@ -45,6 +47,7 @@ class Command:
     force: float | None = None
     speed: float = 1.0
     until_contact: bool = False
+    linear: bool = False
     watch_held: str | None = None
     id: str = field(default_factory=next_command_id)
 

@@ -1,0 +1,214 @@
+"""UR-10 forward and analytic inverse kinematics.
+
+The standard UR-10 Denavit-Hartenberg parameters reproduce pybullet's
+``base``->``tool0`` transform to 1e-11 m (FIELD_NOTES), so a closed-form IK is
+exact for this model: all 8 solutions, the one nearest the current joints,
+joint limits respected. It is written in scalar ``math`` on purpose: numpy's
+per-call overhead on 4x4 matrices costs more than the arithmetic itself.
+
+Frames: ``base_link`` is the URDF root placed at the scene's robot pose; the DH
+``base`` frame is ``base_link`` turned 180 deg about z; the TCP is ``tool0`` moved
+``TCP_OFFSET`` along its z axis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.pose import Pose
+from studio.sim.robot_model import TCP_OFFSET
+
+D1, A2, A3, D4, D5, D6 = 0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922
+ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+A = (0.0, A2, A3, 0.0, 0.0, 0.0)
+D = (D1, 0.0, 0.0, D4, D5, D6)
+LOWER = (-2 * math.pi, -2 * math.pi, -math.pi, -2 * math.pi, -2 * math.pi, -2 * math.pi)
+UPPER = (2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+VELOCITY_LIMITS = (2.16, 2.16, 3.15, 3.2, 3.2, 3.2)
+_TWO_PI = 2 * math.pi
+_EPS = 1e-10
+
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """An IK answer: ``joints`` is None when the pose is unreachable, with ``reason`` saying why."""
+
+    joints: tuple[float, ...] | None
+    solutions: tuple[tuple[float, ...], ...] = ()
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.joints is not None
+
+
+# Affine transforms as flat row-major 3x4 tuples (r00 r01 r02 tx r10 ... tz): the
+# closed form touches a few dozen numbers, and tuples of floats are the cheapest
+# container CPython has for that.
+Affine = tuple[float, ...]
+_CA = tuple(math.cos(a) for a in ALPHA)
+_SA = tuple(math.sin(a) for a in ALPHA)
+
+
+def _dh(theta: float, i: int) -> Affine:
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa, a = _CA[i], _SA[i], A[i]
+    return (ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st, 0.0, sa, ca, D[i])
+
+
+def _mul(a: Affine, b: Affine) -> Affine:
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11 = a
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11 = b
+    return (
+        a0 * b0 + a1 * b4 + a2 * b8, a0 * b1 + a1 * b5 + a2 * b9, a0 * b2 + a1 * b6 + a2 * b10,
+        a0 * b3 + a1 * b7 + a2 * b11 + a3,
+        a4 * b0 + a5 * b4 + a6 * b8, a4 * b1 + a5 * b5 + a6 * b9, a4 * b2 + a5 * b6 + a6 * b10,
+        a4 * b3 + a5 * b7 + a6 * b11 + a7,
+        a8 * b0 + a9 * b4 + a10 * b8, a8 * b1 + a9 * b5 + a10 * b9, a8 * b2 + a9 * b6 + a10 * b10,
+        a8 * b3 + a9 * b7 + a10 * b11 + a11,
+    )  # fmt: skip
+
+
+def _inv(m: Affine) -> Affine:
+    r0, r1, r2, tx, r3, r4, r5, ty, r6, r7, r8, tz = m
+    return (
+        r0, r3, r6, -(r0 * tx + r3 * ty + r6 * tz),
+        r1, r4, r7, -(r1 * tx + r4 * ty + r7 * tz),
+        r2, r5, r8, -(r2 * tx + r5 * ty + r8 * tz),
+    )  # fmt: skip
+
+
+def _to_affine(m: np.ndarray) -> Affine:
+    return tuple(float(v) for v in m[:3, :4].ravel())
+
+
+def _to_matrix(a: Affine) -> np.ndarray:
+    return np.vstack([np.array(a).reshape(3, 4), [0.0, 0.0, 0.0, 1.0]])
+
+
+def fk_tool0(q: tuple[float, ...] | list[float] | np.ndarray) -> np.ndarray:
+    """``tool0`` in the DH ``base`` frame, as a 4x4 matrix."""
+    m = _dh(float(q[0]), 0)
+    for i in range(1, 6):
+        m = _mul(m, _dh(float(q[i]), i))
+    return _to_matrix(m)
+
+
+def _wrap_near(angle: float, ref: float, lo: float, hi: float) -> float | None:
+    """The 2*pi-equivalent of ``angle`` nearest ``ref`` within [lo, hi], or None."""
+    a = angle + _TWO_PI * round((ref - angle) / _TWO_PI)
+    for cand in (a, a - _TWO_PI, a + _TWO_PI):
+        if lo - 1e-9 <= cand <= hi + 1e-9 and abs(cand - ref) <= math.pi + 1e-9:
+            return min(max(cand, lo), hi)
+    for cand in (a, a - _TWO_PI, a + _TWO_PI):
+        if lo - 1e-9 <= cand <= hi + 1e-9:
+            return min(max(cand, lo), hi)
+    return None
+
+
+def ik_tool0(t: np.ndarray | Affine, q_ref: tuple[float, ...] = (0.0,) * 6) -> list[tuple[float, ...]]:
+    """All (up to 8) joint solutions putting ``tool0`` at ``t`` (DH base frame), wrapped near ``q_ref``."""
+    T = _to_affine(t) if isinstance(t, np.ndarray) else t
+    r00, r01, r02, px, r10, r11, r12, py = T[:8]
+    p5x, p5y = px - D6 * r02, py - D6 * r12
+    rho = math.hypot(p5x, p5y)
+    if rho < D4 + _EPS:
+        return []
+    base_angle = math.atan2(p5y, p5x) + math.pi / 2
+    spread = math.acos(D4 / rho)
+    solutions: list[tuple[float, ...]] = []
+    for th1 in (base_angle + spread, base_angle - spread):
+        s1, c1 = math.sin(th1), math.cos(th1)
+        c5 = (px * s1 - py * c1 - D4) / D6
+        if abs(c5) > 1.0 + 1e-9:
+            continue
+        c5 = max(-1.0, min(1.0, c5))
+        for th5 in (math.acos(c5), -math.acos(c5)):
+            s5 = math.sin(th5)
+            if abs(s5) < 1e-9:  # wrist singularity: theta6 is free; keep the reference
+                th6 = q_ref[5]
+            else:
+                th6 = math.atan2((-r01 * s1 + r11 * c1) / s5, (r00 * s1 - r10 * c1) / s5)
+            t14 = _mul(_mul(_inv(_dh(th1, 0)), T), _inv(_mul(_dh(th5, 4), _dh(th6, 5))))
+            x, y = t14[3], t14[7]
+            r2 = x * x + y * y
+            c3 = (r2 - A2 * A2 - A3 * A3) / (2 * A2 * A3)
+            if abs(c3) > 1.0 + 1e-9:
+                continue
+            c3 = max(-1.0, min(1.0, c3))
+            for th3 in (math.acos(c3), -math.acos(c3)):
+                th2 = math.atan2(y, x) - math.atan2(A3 * math.sin(th3), A2 + A3 * math.cos(th3))
+                t34 = _mul(_inv(_mul(_dh(th2, 1), _dh(th3, 2))), t14)
+                th4 = math.atan2(t34[4], t34[0])
+                sol = _within_limits((th1, th2, th3, th4, th5, th6), q_ref)
+                if sol is not None:
+                    solutions.append(sol)
+    return solutions
+
+
+def _within_limits(q: tuple[float, ...], q_ref: tuple[float, ...]) -> tuple[float, ...] | None:
+    out = []
+    for i, angle in enumerate(q):
+        w = _wrap_near(angle, q_ref[i], LOWER[i], UPPER[i])
+        if w is None:
+            return None
+        out.append(w)
+    return tuple(out)
+
+
+class UR10Kinematics:
+    """FK and IK of the TCP in the world frame, for a UR-10 whose base_link sits at ``base``."""
+
+    def __init__(self, base: Pose | None = None, tcp_offset: float = TCP_OFFSET) -> None:
+        base = base or Pose((0.0, 0.0, 0.0))
+        rz_pi = np.diag([-1.0, -1.0, 1.0, 1.0])
+        self._world_dh = base.matrix() @ rz_pi
+        self._dh_world = np.linalg.inv(self._world_dh)
+        self._tcp = np.eye(4)
+        self._tcp[2, 3] = tcp_offset
+        self._tcp_inv = np.linalg.inv(self._tcp)
+        self._dh_world_a = _to_affine(self._dh_world)
+        self._tcp_inv_a = _to_affine(self._tcp_inv)
+
+    def fk(self, q: tuple[float, ...] | list[float] | np.ndarray) -> Pose:
+        """World TCP pose of joint vector ``q``."""
+        return Pose.from_matrix(self.fk_matrix(q))
+
+    def fk_matrix(self, q: tuple[float, ...] | list[float] | np.ndarray) -> np.ndarray:
+        return self._world_dh @ fk_tool0(q) @ self._tcp
+
+    def ik(self, target: Pose, q_ref: tuple[float, ...] | list[float] = (0.0,) * 6) -> IKResult:
+        """The solution nearest ``q_ref`` (max joint move weighted by speed), or why none exists."""
+        q_ref = tuple(float(v) for v in q_ref)
+        t = _mul(_mul(self._dh_world_a, _pose_affine(target)), self._tcp_inv_a)
+        sols = ik_tool0(t, q_ref)
+        if not sols:
+            dist = math.sqrt(t[3] ** 2 + t[7] ** 2 + (t[11] - D1) ** 2)
+            why = "out of reach" if dist > 1.35 else "no joint solution within the limits"
+            return IKResult(None, (), f"pose {why} ({dist:.2f} m from the shoulder)")
+        best = min(sols, key=lambda s: _travel_time(s, q_ref))
+        return IKResult(best, tuple(sols))
+
+
+def _pose_affine(pose: Pose) -> Affine:
+    """Quaternion to rotation matrix in scalars.
+
+    Deliberately not ``viser.transforms``: its SE3 round trip costs ~25 us, a
+    quarter of the whole IK budget; everywhere off this hot path we use viser.
+    """
+    w, x, y, z = pose.wxyz
+    px, py, pz = pose.position
+    return (
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), px,
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), py,
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), pz,
+    )  # fmt: skip
+
+
+def _travel_time(q: tuple[float, ...], q_ref: tuple[float, ...]) -> float:
+    """Time of the slowest joint: the cost a smooth joint-space move actually pays."""
+    return max(abs(a - b) / v for a, b, v in zip(q, q_ref, VELOCITY_LIMITS, strict=True))

@@ -1,0 +1,365 @@
+"""The simulated UR-10: the :class:`studio.robot.Robot` interface over a pybullet :class:`World`.
+
+A command becomes a *motion*: a generator that sets motor targets once per
+physics step and finally yields its :class:`CommandResult`. ``advance(dt)``
+steps physics and the running motion together, so a motion can be interrupted
+(stop, a new command, a detected drop) at any step.
+
+Cheap checks run every step (setting targets); contact queries, the costly part,
+run every few steps only, keeping the project's overhead over bare
+``stepSimulation`` small (bench/sim_speed.py).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from studio.pose import Pose
+from studio.robot import Command, CommandResult, RobotState
+from studio.scene import Scene
+from studio.sim.kinematics import VELOCITY_LIMITS, UR10Kinematics
+from studio.sim.robot_model import FINGER_MAX, HOME_JOINTS
+from studio.sim.world import TIME_STEP, World
+
+ARM_EFFORT = (330.0, 330.0, 150.0, 54.0, 54.0, 54.0)
+#: Fraction of the UR-10's joint speed limits used by default: brisk, yet legible to a person.
+DEFAULT_SPEED = 0.35
+CHECK_EVERY = 8  # physics steps between contact checks (30 Hz at 240 Hz)
+OPEN_FORCE = 40.0
+LINEAR_STEP = 0.01  # metres between IK waypoints of a straight-line move
+
+Motion = Generator[None, None, CommandResult]
+
+
+@dataclass
+class _Running:
+    command: Command
+    motion: Motion
+
+
+class SimRobot:
+    """The simulated arm, gripper and cell; implements :class:`studio.robot.Robot`."""
+
+    def __init__(self, scene: Scene, world: World | None = None) -> None:
+        self.scene = scene
+        self.world = world or World(scene)
+        self.kin = UR10Kinematics(scene.robot_base)
+        self._initial = self.world.snapshot()
+        self._running: _Running | None = None
+        self._results: dict[str, CommandResult] = {}
+        self._q_target = np.array(HOME_JOINTS, dtype=float)
+        self._finger_target = FINGER_MAX * 0.9
+        self._finger_force = OPEN_FORCE
+        self._closed = False
+        self._held: str | None = None
+        self._step_count = 0
+        self.events: list[tuple[float, str, str]] = []  # (time, kind, detail): arrived, grasped, dropped...
+
+    # ----- the Robot interface -----------------------------------------
+    def submit(self, command: Command) -> str:
+        if command.kind == "stop":
+            self._finish_running("stopped", "stopped on request")
+            self._q_target = self.joints()
+            self._results[command.id] = CommandResult(command.id, "ok", "stopped", self._held)
+            return command.id
+        self._finish_running("stopped", "replaced by a new command")
+        self._running = _Running(command, self._motion_for(command))
+        return command.id
+
+    def advance(self, seconds: float) -> None:
+        steps = max(1, int(round(seconds / TIME_STEP)))
+        for _ in range(steps):
+            self._step_once()
+
+    def result(self, command_id: str) -> CommandResult | None:
+        return self._results.get(command_id)
+
+    def state(self) -> RobotState:
+        q = self.joints()
+        return RobotState(
+            joints=tuple(float(v) for v in q),
+            tcp=self.kin.fk(q),
+            gripper_width=self.gripper_width(),
+            gripper_closed=self._closed,
+            held=self._held,
+            busy=self._running is not None,
+            time=self.world.time,
+        )
+
+    def object_pose(self, twin_id: str) -> Pose:
+        return self.world.twin_pose(twin_id)
+
+    def resting_in(self, twin_id: str) -> str | None:
+        return resting_place(self.world, twin_id)
+
+    def reachable(self, pose: Pose) -> bool:
+        return self.kin.ik(pose, tuple(self.joints())).ok
+
+    def reset(self) -> None:
+        self._finish_running("stopped", "reset")
+        self.world.restore(self._initial)
+        self._q_target = np.array(HOME_JOINTS, dtype=float)
+        self._finger_target, self._finger_force, self._closed, self._held = FINGER_MAX * 0.9, OPEN_FORCE, False, None
+
+    def close(self) -> None:
+        self.world.close()
+
+    # ----- state helpers -------------------------------------------------
+    def joints(self) -> np.ndarray:
+        c, rid = self.world.client, self.world.robot
+        return np.array([s[0] for s in c.getJointStates(rid, self.world.arm_joints)])
+
+    def finger_positions(self) -> tuple[float, float]:
+        c, rid = self.world.client, self.world.robot
+        a, b = c.getJointStates(rid, self.world.finger_joints)
+        return float(a[0]), float(b[0])
+
+    def gripper_width(self) -> float:
+        return float(sum(self.finger_positions()))
+
+    def held_object(self) -> str | None:
+        """The graspable twin touched by both finger pads, if any."""
+        w = self.world
+        touching: list[set[int]] = []
+        for link in w.finger_joints:
+            touching.append({cp[2] for cp in w.contacts(w.robot, link_a=link)})
+        both = touching[0] & touching[1]
+        for body in both:
+            tid = w.body_to_id.get(body)
+            if tid and w.bodies[tid].twin.graspable:
+                return tid
+        return None
+
+    def set_joints(self, q: tuple[float, ...] | np.ndarray) -> None:
+        """Teleport the arm (guiding by IK in the browser; no dynamics in between)."""
+        c, rid = self.world.client, self.world.robot
+        for j, v in zip(self.world.arm_joints, q, strict=True):
+            c.resetJointState(rid, j, float(v))
+        self._q_target = np.asarray(q, dtype=float)
+
+    # ----- stepping -------------------------------------------------------
+    def _step_once(self) -> None:
+        self._apply_targets()
+        self.world.step()
+        self._step_count += 1
+        if self._running is None:
+            return
+        try:
+            next(self._running.motion)
+        except StopIteration as done:
+            res: CommandResult = done.value
+            self._results[self._running.command.id] = res
+            self.events.append((self.world.time, res.status, self._running.command.kind))
+            self._running = None
+
+    def _apply_targets(self) -> None:
+        c, w = self.world.client, self.world
+        c.setJointMotorControlArray(
+            w.robot, w.arm_joints, pb.POSITION_CONTROL, targetPositions=self._q_target.tolist(),
+            forces=ARM_EFFORT, positionGains=[0.3] * 6,
+        )  # fmt: skip
+        c.setJointMotorControlArray(
+            w.robot, w.finger_joints, pb.POSITION_CONTROL, targetPositions=[self._finger_target] * 2,
+            forces=[self._finger_force] * 2, positionGains=[0.05] * 2, velocityGains=[1.0] * 2,
+        )  # fmt: skip
+
+    def _finish_running(self, status: str, message: str) -> None:
+        if self._running is not None:
+            cid = self._running.command.id
+            self._results[cid] = CommandResult(cid, status, message, self._held)  # type: ignore[arg-type]
+            self._running = None
+
+    # ----- motions ----------------------------------------------------------
+    def _motion_for(self, cmd: Command) -> Motion:
+        if cmd.kind == "move":
+            return self._move(cmd)
+        if cmd.kind == "move_joints":
+            return self._move_joints(cmd)
+        if cmd.kind == "open":
+            return self._open(cmd)
+        if cmd.kind == "close":
+            return self._close(cmd)
+        return _immediately(CommandResult(cmd.id, "error", f"unknown command kind {cmd.kind!r}"))
+
+    def _move(self, cmd: Command) -> Motion:
+        if cmd.pose is None:
+            return (yield from _nothing(CommandResult(cmd.id, "error", "move needs a pose")))
+        path = self._plan_linear(cmd.pose) if cmd.linear else self._plan_joint(cmd.pose)
+        if isinstance(path, str):
+            return (yield from _nothing(CommandResult(cmd.id, "unreachable", path, self._held)))
+        return (yield from self._follow(cmd, path))
+
+    def _move_joints(self, cmd: Command) -> Motion:
+        if cmd.joints is None or len(cmd.joints) != 6:
+            return (yield from _nothing(CommandResult(cmd.id, "error", "move_joints needs six joint angles")))
+        return (yield from self._follow(cmd, [np.asarray(cmd.joints, float)]))
+
+    def _plan_joint(self, target: Pose) -> list[np.ndarray] | str:
+        ik = self.kin.ik(target, tuple(self._q_target))
+        return [np.asarray(ik.joints)] if ik.ok else f"cannot reach {_fmt(target)}: {ik.reason}"
+
+    def _plan_linear(self, target: Pose) -> list[np.ndarray] | str:
+        """IK waypoints every centimetre along the straight line (orientation interpolated)."""
+        start = self.kin.fk(self._q_target)
+        dist = start.distance(target)[0]
+        n = max(1, int(math.ceil(dist / LINEAR_STEP)))
+        q = tuple(self._q_target)
+        waypoints: list[np.ndarray] = []
+        for pose in interpolate_poses(start, target, n):
+            ik = self.kin.ik(pose, q)
+            if not ik.ok:
+                return f"cannot reach {_fmt(pose)} on the way to {_fmt(target)}: {ik.reason}"
+            q = ik.joints  # type: ignore[assignment]
+            waypoints.append(np.asarray(q))
+        return waypoints
+
+    def _follow(self, cmd: Command, waypoints: list[np.ndarray]) -> Motion:
+        """Min-jerk timing through the waypoints within the joint speed limits; watch for drops/contact."""
+        speed = DEFAULT_SPEED * max(0.05, min(1.0, cmd.speed))
+        limits = np.asarray(VELOCITY_LIMITS) * speed
+        start = self._q_target.copy()
+        for q in trajectory(start, waypoints, limits, TIME_STEP):
+            self._q_target = q
+            yield
+            if self._step_count % CHECK_EVERY == 0:
+                verdict = self._watch(cmd)
+                if verdict is not None:
+                    self._q_target = self.joints()
+                    return verdict
+        for _ in range(int(0.25 / TIME_STEP)):  # settle on the final target
+            yield
+            if self._step_count % CHECK_EVERY == 0 and (verdict := self._watch(cmd)) is not None:
+                return verdict
+            if float(np.max(np.abs(self.joints() - self._q_target))) < 2e-3:
+                break
+        self._held = self.held_object() if self._closed else None
+        return CommandResult(cmd.id, "ok", "arrived", self._held)
+
+    def _watch(self, cmd: Command) -> CommandResult | None:
+        if cmd.watch_held and self._closed and self.held_object() != cmd.watch_held:
+            if not self._still_held_soon(cmd.watch_held):
+                self._held = None
+                return CommandResult(cmd.id, "dropped", f"dropped the {cmd.watch_held} during the motion", None)
+        if cmd.until_contact and self._touches_something(cmd.watch_held):
+            self._held = self.held_object() if self._closed else None
+            return CommandResult(cmd.id, "contact", "stopped at contact", self._held)
+        return None
+
+    def _still_held_soon(self, twin_id: str) -> bool:
+        """Contacts flicker for a step or two in a firm grasp: confirm a loss over a few steps."""
+        for _ in range(3):
+            self._apply_targets()
+            self.world.step()
+            if self.held_object() == twin_id:
+                return True
+        return False
+
+    def _touches_something(self, held: str | None) -> bool:
+        """The held object (or the fingertips) touching anything but the gripper."""
+        w = self.world
+        if held is not None:
+            body = w.bodies[held].body
+            return any(cp[2] != w.robot for cp in w.contacts(body))
+        return any(cp[2] != w.robot for link in w.finger_joints for cp in w.contacts(w.robot, link_a=link))
+
+    def _open(self, cmd: Command) -> Motion:
+        self._closed, self._held = False, None
+        self._finger_target, self._finger_force = FINGER_MAX * 0.9, OPEN_FORCE
+        for _ in range(int(1.5 / TIME_STEP)):
+            yield
+            if self.gripper_width() >= 2 * FINGER_MAX * 0.88:
+                break
+        return CommandResult(cmd.id, "ok", "opened", None)
+
+    def _close(self, cmd: Command) -> Motion:
+        force = float(cmd.force if cmd.force is not None else 20.0)
+        if not (0.0 < force <= 200.0):
+            return (yield from _nothing(CommandResult(cmd.id, "error", f"force {force} N outside 0-200 N")))
+        self._finger_target, self._finger_force, self._closed = 0.0, force, True
+        last, still = self.gripper_width(), 0
+        for _ in range(int(2.0 / TIME_STEP)):
+            yield
+            width = self.gripper_width()
+            still = still + 1 if abs(width - last) < 2e-5 else 0
+            last = width
+            if still > 24 or width < 1e-3:
+                break
+        self._held = self.held_object()
+        msg = f"holding the {self._held}" if self._held else "closed on nothing"
+        return CommandResult(cmd.id, "ok", msg, self._held)
+
+
+def trajectory(start: np.ndarray, waypoints: list[np.ndarray], limits: np.ndarray, dt: float) -> Iterator[np.ndarray]:
+    """Joint targets at every ``dt``: one min-jerk segment for a single goal, or a
+    constant-speed pass through dense waypoints with min-jerk start and stop."""
+    points = [start, *waypoints]
+    seg = [np.abs(b - a) for a, b in zip(points[:-1], points[1:], strict=True)]
+    # time for each segment at the speed limits; min-jerk peaks at 1.875x the mean speed
+    durations = [max(float(np.max(d / limits)), 1e-6) for d in seg]
+    total = sum(durations) * 1.875
+    total = max(total, 0.3 if len(waypoints) == 1 else 0.2)
+    cum = np.concatenate([[0.0], np.cumsum(durations)])
+    cum /= cum[-1] if cum[-1] > 0 else 1.0
+    n = max(1, int(math.ceil(total / dt)))
+    for i in range(1, n + 1):
+        s = i / n
+        u = 10 * s**3 - 15 * s**4 + 6 * s**5  # min-jerk progress 0..1
+        k = min(int(np.searchsorted(cum, u, side="right")) - 1, len(points) - 2)
+        span = cum[k + 1] - cum[k]
+        a = 0.0 if span <= 0 else (u - cum[k]) / span
+        yield points[k] + (points[k + 1] - points[k]) * a
+
+
+def interpolate_poses(start: Pose, end: Pose, n: int) -> list[Pose]:
+    """``n`` poses from just after ``start`` to ``end``: positions linear, rotations by slerp."""
+    rel = (start.se3().rotation().inverse() @ end.se3().rotation()).log()
+    out = []
+    p0, p1 = np.asarray(start.position), np.asarray(end.position)
+    r0 = start.se3().rotation()
+    import viser.transforms as tf
+
+    for i in range(1, n + 1):
+        a = i / n
+        rot = r0 @ tf.SO3.exp(rel * a)
+        out.append(Pose.from_se3(tf.SE3.from_rotation_and_translation(rot, p0 + (p1 - p0) * a)))
+    return out
+
+
+def resting_place(world: World, twin_id: str) -> str | None:
+    """The container the object is inside (footprint and height), else the surface it touches."""
+    pose = world.twin_pose(twin_id)
+    x, y, z = pose.position
+    for tb in world.bodies.values():
+        t = tb.twin
+        if not t.container or t.id == twin_id:
+            continue
+        cp = world.twin_pose(t.id)
+        local = cp.inverse().compose(Pose((x, y, z))).position
+        hx, hy = t.size[0] / 2, t.size[1] / 2
+        if abs(local[0]) < hx and abs(local[1]) < hy and -t.size[2] / 2 - 0.01 < local[2] < t.size[2] / 2 + 0.05:
+            return t.id
+    body = world.bodies[twin_id].body
+    for cp in world.contacts(body):
+        other = world.body_to_id.get(cp[2])
+        if other and world.bodies[other].twin.surface:
+            return other
+    return None
+
+
+def _immediately(result: CommandResult) -> Motion:
+    return (yield from _nothing(result))
+
+
+def _nothing(result: CommandResult) -> Motion:
+    if False:  # pragma: no cover - makes this a generator that returns at once
+        yield
+    return result
+
+
+def _fmt(p: Pose) -> str:
+    return "(" + ", ".join(f"{v:.3f}" for v in p.position) + ")"

@@ -1,0 +1,228 @@
+"""The pybullet world of a scene: table, twins and the UR-10 with its gripper.
+
+DIRECT mode, no window, one private client per world (tests build many). Grasps
+are physical: friction 1.0 on pads and graspable objects (pybullet multiplies
+the two, FIELD_NOTES), link inertias as in the URDF, fingers geared together.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+from pybullet_utils.bullet_client import BulletClient
+
+from studio.pose import Pose
+from studio.scene import Scene, Twin, resolve_mesh
+from studio.sim.robot_model import ARM_JOINTS, FINGER_JOINTS, HOME_JOINTS, TCP_LINK, resolved_urdf
+
+TIME_STEP = 1.0 / 240.0
+OBJECT_FRICTION = 1.0
+FLOOR_Z = -0.75
+
+
+@dataclass
+class TwinBody:
+    """A twin's pybullet body and the fixed transform from body frame to twin frame."""
+
+    twin: Twin
+    body: int
+    body_to_twin: Pose
+
+
+class World:
+    """A pybullet simulation of one scene."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.client = BulletClient(connection_mode=pb.DIRECT)
+        c = self.client
+        c.setAdditionalSearchPath(pybullet_data.getDataPath())
+        c.setGravity(0, 0, -9.81)
+        c.setTimeStep(TIME_STEP)
+        c.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1)
+        self.floor = c.loadURDF("plane.urdf", [0, 0, FLOOR_Z])
+        self.bodies: dict[str, TwinBody] = {t.id: self._add_twin(t) for t in scene.twins}
+        self.body_to_id = {tb.body: tid for tid, tb in self.bodies.items()}
+        self.robot = self._add_robot()
+        self.time = 0.0
+
+    # ----- building -------------------------------------------------------
+    def _add_robot(self) -> int:
+        c = self.client
+        base = self.scene.robot_base
+        w, x, y, z = base.wxyz
+        rid = c.loadURDF(
+            str(resolved_urdf()),
+            base.position,
+            [x, y, z, w],
+            useFixedBase=True,
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+        )
+        names = {c.getJointInfo(rid, i)[1].decode(): i for i in range(c.getNumJoints(rid))}
+        links = {c.getJointInfo(rid, i)[12].decode(): i for i in range(c.getNumJoints(rid))}
+        self.arm_joints = [names[n] for n in ARM_JOINTS]
+        self.finger_joints = [names[n] for n in FINGER_JOINTS]
+        self.tcp_link = links[TCP_LINK]
+        for j in self.finger_joints:
+            c.changeDynamics(rid, j, lateralFriction=1.0, spinningFriction=0.002, frictionAnchor=1)
+        gear = c.createConstraint(rid, self.finger_joints[0], rid, self.finger_joints[1], pb.JOINT_GEAR, [0, 1, 0], [0, 0, 0], [0, 0, 0])
+        c.changeConstraint(gear, gearRatio=-1, erp=0.2, maxForce=200)
+        for j, q in zip(self.arm_joints, HOME_JOINTS, strict=True):
+            c.resetJointState(rid, j, q)
+        for j in self.finger_joints:
+            c.resetJointState(rid, j, 0.05)
+        # the links that may touch the table without harm are only the fingers' business
+        return rid
+
+    def _add_twin(self, t: Twin) -> TwinBody:
+        if t.shape == "mesh" and t.mesh and t.mesh.lower().endswith(".urdf"):
+            return self._add_urdf_twin(t)
+        c = self.client
+        if t.container and t.shape == "box":
+            col, vis = self._open_box_shapes(t)
+        else:
+            col, vis = self._primitive_shapes(t)
+        mass = 0.0 if t.static else t.mass
+        body = c.createMultiBody(mass, col, vis, t.position, _xyzw_yaw(t.yaw))
+        self._set_friction(body, t)
+        return TwinBody(t, body, Pose((0.0, 0.0, 0.0)))
+
+    def _primitive_shapes(self, t: Twin) -> tuple[int, int]:
+        c = self.client
+        rgba = color_rgba(t.color)
+        sx, sy, sz = t.size
+        if t.shape == "sphere":
+            return c.createCollisionShape(pb.GEOM_SPHERE, radius=sx / 2), c.createVisualShape(pb.GEOM_SPHERE, radius=sx / 2, rgbaColor=rgba)
+        if t.shape == "cylinder":
+            return (
+                c.createCollisionShape(pb.GEOM_CYLINDER, radius=sx / 2, height=sz),
+                c.createVisualShape(pb.GEOM_CYLINDER, radius=sx / 2, length=sz, rgbaColor=rgba),
+            )
+        if t.shape == "mesh" and t.mesh:
+            path = str(resolve_mesh(t.mesh, self.scene.base_file_dir()))
+            scale = [t.mesh_scale] * 3
+            return (
+                c.createCollisionShape(pb.GEOM_MESH, fileName=path, meshScale=scale),
+                c.createVisualShape(pb.GEOM_MESH, fileName=path, meshScale=scale, rgbaColor=rgba),
+            )
+        half = [sx / 2, sy / 2, sz / 2]
+        return c.createCollisionShape(pb.GEOM_BOX, halfExtents=half), c.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
+
+    def _open_box_shapes(self, t: Twin) -> tuple[int, int]:
+        """An open box: a floor and four walls, as one compound body."""
+        c = self.client
+        halves, offsets = open_box_parts(t.size, t.wall)
+        n = len(halves)
+        col = c.createCollisionShapeArray([pb.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=offsets)
+        vis = c.createVisualShapeArray([pb.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=offsets, rgbaColors=[color_rgba(t.color)] * n)
+        return col, vis
+
+    def _add_urdf_twin(self, t: Twin) -> TwinBody:
+        """A URDF twin (e.g. pybullet_data's duck): placed so its bounding-box centre is the twin's position."""
+        c = self.client
+        path = resolve_mesh(t.mesh or "", self.scene.base_file_dir())
+        mesh_rot = _quat_from_rpy_deg(t.mesh_rpy)
+        body = c.loadURDF(str(path), [0, 0, 0], mesh_rot, globalScaling=t.mesh_scale, useFixedBase=t.static)
+        c.performCollisionDetection()  # refresh the AABB for the orientation just set
+        lo, hi = c.getAABB(body, -1)
+        centre = Pose(tuple((np.asarray(lo) + np.asarray(hi)) / 2.0))
+        pos0, orn0 = c.getBasePositionAndOrientation(body)  # pybullet's base frame is the inertial frame
+        body_at_origin = Pose(tuple(pos0), _wxyz(orn0))
+        # the twin frame (bounding-box centre, z up) seen from the body frame
+        body_to_twin = centre.relative_to(body_at_origin)
+        body_pose = t.pose.compose(body_to_twin.inverse())
+        c.resetBasePositionAndOrientation(body, body_pose.position, _xyzw(body_pose.wxyz))
+        if not t.static:
+            c.changeDynamics(body, -1, mass=t.mass)
+        c.changeVisualShape(body, -1, rgbaColor=color_rgba(t.color))
+        self._set_friction(body, t)
+        return TwinBody(t, body, body_to_twin)
+
+    def _set_friction(self, body: int, t: Twin) -> None:
+        rolling = 0.002 if t.shape in ("sphere", "cylinder") else 0.0
+        self.client.changeDynamics(body, -1, lateralFriction=OBJECT_FRICTION, spinningFriction=0.002, rollingFriction=rolling)
+
+    # ----- queries --------------------------------------------------------
+    def twin_pose(self, twin_id: str) -> Pose:
+        tb = self.bodies[twin_id]
+        pos, orn = self.client.getBasePositionAndOrientation(tb.body)
+        return Pose(tuple(pos), _wxyz(orn)).compose(tb.body_to_twin)
+
+    def twin_poses(self) -> dict[str, Pose]:
+        return {tid: self.twin_pose(tid) for tid in self.bodies}
+
+    def contacts(self, body_a: int, body_b: int | None = None, link_a: int | None = None) -> list:
+        kwargs = {"bodyA": body_a}
+        if body_b is not None:
+            kwargs["bodyB"] = body_b
+        if link_a is not None:
+            kwargs["linkIndexA"] = link_a
+        return list(self.client.getContactPoints(**kwargs))
+
+    def snapshot(self) -> int:
+        """Save the whole physics state (restored by :meth:`restore`)."""
+        return self.client.saveState()
+
+    def restore(self, state_id: int) -> None:
+        self.client.restoreState(stateId=state_id)
+
+    def step(self) -> None:
+        self.client.stepSimulation()
+        self.time += TIME_STEP
+
+    def close(self) -> None:
+        try:
+            self.client.disconnect()
+        except pb.error:
+            pass
+
+
+def open_box_parts(size: tuple[float, float, float], wall: float) -> tuple[list[list[float]], list[list[float]]]:
+    """Half extents and centre offsets of an open box's floor and four walls."""
+    sx, sy, sz = size
+    hx, hy, hz, hw = sx / 2, sy / 2, sz / 2, wall / 2
+    halves = [[hx, hy, hw], [hw, hy, hz], [hw, hy, hz], [hx, hw, hz], [hx, hw, hz]]
+    offsets = [[0, 0, -hz + hw], [hx - hw, 0, 0], [-hx + hw, 0, 0], [0, hy - hw, 0], [0, -hy + hw, 0]]
+    return halves, offsets
+
+
+_COLORS = {
+    "red": (0.85, 0.12, 0.1), "blue": (0.1, 0.3, 0.85), "green": (0.1, 0.65, 0.2), "yellow": (0.98, 0.85, 0.1),
+    "white": (0.95, 0.95, 0.93), "black": (0.08, 0.08, 0.08), "grey": (0.55, 0.55, 0.57), "gray": (0.55, 0.55, 0.57),
+    "brown": (0.55, 0.36, 0.2), "orange": (0.98, 0.5, 0.05), "purple": (0.5, 0.2, 0.65), "pink": (0.95, 0.5, 0.7),
+    "silver": (0.75, 0.75, 0.78), "wooden": (0.76, 0.6, 0.42), "wood": (0.76, 0.6, 0.42), "beige": (0.9, 0.85, 0.7),
+    "cyan": (0.1, 0.8, 0.85), "magenta": (0.85, 0.1, 0.7), "gold": (0.85, 0.68, 0.2), "navy": (0.05, 0.1, 0.4),
+}  # fmt: skip
+
+
+def color_rgba(name: str | None, alpha: float = 1.0) -> list[float]:
+    """A colour word as RGBA; unknown words get a neutral grey, never an error."""
+    rgb = _COLORS.get((name or "").lower(), (0.6, 0.6, 0.6))
+    return [*rgb, alpha]
+
+
+def _xyzw_yaw(yaw_deg: float) -> list[float]:
+    h = math.radians(yaw_deg) / 2
+    return [0.0, 0.0, math.sin(h), math.cos(h)]
+
+
+def _quat_from_rpy_deg(rpy: tuple[float, float, float]) -> list[float]:
+    return list(pb.getQuaternionFromEuler([math.radians(v) for v in rpy]))
+
+
+def _wxyz(xyzw) -> tuple[float, float, float, float]:
+    x, y, z, w = xyzw
+    return (float(w), float(x), float(y), float(z))
+
+
+def _xyzw(wxyz) -> list[float]:
+    w, x, y, z = wxyz
+    return [x, y, z, w]
+
+
+__all__ = ["World", "TwinBody", "TIME_STEP", "color_rgba", "open_box_parts", "Path"]

@@ -1,0 +1,336 @@
+"""From a task's parameter values to robot motions, through the narrow robot interface.
+
+The task model decides *which* transition comes next; this module knows *how*
+the arm realises each one: the world poses of P_pre, P_g, P_post, P_d and P_r
+computed from object-relative Pregrasp/Grasp/Postgrasp and the object's current
+pose, the destination's geometry, and the Release mode. It reads the world
+only through :class:`studio.robot.Robot`, so it runs the same on the simulator,
+over MQTT, or on a real arm.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Generator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from studio.grasp import default_force, default_grasp
+from studio.pose import Pose
+from studio.robot import Command, CommandResult, Robot
+from studio.scene import Scene, Twin
+
+PERSON = "person"
+RIM_CLEARANCE = 0.05  # object bottom above a container's rim when carried in / dropped
+SURFACE_CLEARANCE = 0.08
+RETREAT = 0.12
+HANDOVER_DISTANCE = 0.9
+HANDOVER_HEIGHT = 0.35
+
+
+@dataclass(frozen=True)
+class Destination:
+    """Where the object goes: a container or surface twin, a point on a surface, or the person."""
+
+    twin: str
+    point: tuple[float, float, float] | None = None
+
+    def to_json(self) -> Any:
+        return self.twin if self.point is None else {"twin": self.twin, "point": list(self.point)}
+
+
+@dataclass(frozen=True)
+class PickPlace:
+    """All seven parameter values, concrete: I = {O, Pre, G, F, Post, D, R}."""
+
+    object: str
+    pregrasp: Pose
+    grasp: Pose
+    postgrasp: Pose
+    force: float
+    destination: Destination
+    release: str = "place"
+
+    @staticmethod
+    def with_defaults(scene: Scene, object_id: str, destination: Destination | str, **given: Any) -> PickPlace:
+        """Fill whatever was not taught from the object's descriptor (the paper's defaults)."""
+        twin = scene.twin(object_id)
+        g = default_grasp(twin, given.pop("approach", None) or "above", scene.robot_base.position[:2])
+        dest = destination if isinstance(destination, Destination) else Destination(destination)
+        values = {
+            "pregrasp": g.pregrasp,
+            "grasp": g.grasp,
+            "postgrasp": g.postgrasp,
+            "force": default_force(twin),
+            "release": "place",
+        }
+        values.update({k: v for k, v in given.items() if v is not None})
+        return PickPlace(object=object_id, destination=dest, **values)
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """World-frame TCP poses of one pick-and-place, computed before anything moves."""
+
+    pregrasp: Pose
+    grasp: Pose
+    postgrasp: Pose
+    above_destination: Pose
+    release: Pose
+    retreat: Pose
+
+
+class PlanError(ValueError):
+    """The task cannot be carried out as given (unknown twin, unreachable pose...)."""
+
+    def __init__(self, status: str, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+def plan_waypoints(robot: Robot, scene: Scene, task: PickPlace) -> Waypoints:
+    """All world poses for the task, each checked reachable: nothing moves if one is not."""
+    if not scene.has(task.object):
+        raise PlanError("error", f"unknown object '{task.object}'")
+    obj_twin = scene.twin(task.object)
+    obj = robot.object_pose(task.object)
+    upright = Pose(obj.position, _yaw_only(obj.wxyz))
+    pre, grasp, post = (upright.compose(p) for p in (task.pregrasp, task.grasp, task.postgrasp))
+    above, release = destination_poses(robot, scene, task, obj_twin, upright)
+    retreat = release.translated(dz=RETREAT)
+    wp = Waypoints(pre, grasp, post, above, release, retreat)
+    for name in ("pregrasp", "grasp", "postgrasp", "above_destination", "release"):
+        pose = getattr(wp, name)
+        if not robot.reachable(pose):
+            pos = ", ".join(f"{v:.2f}" for v in pose.position)
+            raise PlanError("unreachable", f"the {name.replace('_', ' ')} pose ({pos}) is out of the arm's reach")
+    return wp
+
+
+def destination_poses(robot: Robot, scene: Scene, task: PickPlace, obj: Twin, obj_pose: Pose) -> tuple[Pose, Pose]:
+    """The TCP above the destination, and where it releases (placing: resting; dropping: above)."""
+    dest = task.destination
+    if dest.twin == PERSON:
+        hand = handover_point(scene)
+        tcp = Pose(hand, obj_pose.compose(task.grasp).wxyz)
+        return tcp, tcp
+    if not scene.has(dest.twin):
+        raise PlanError("error", f"unknown destination '{dest.twin}'")
+    target = scene.twin(dest.twin)
+    tpose = robot.object_pose(target.id)
+    top = tpose.position[2] + target.size[2] / 2
+    if target.container:
+        floor = tpose.position[2] - target.size[2] / 2 + target.wall
+        xy = dest.point[:2] if dest.point else tpose.position[:2]
+        lift = top + RIM_CLEARANCE - floor
+    else:
+        floor = top
+        xy = dest.point[:2] if dest.point else free_spot(robot, scene, target, obj)
+        lift = SURFACE_CLEARANCE
+    resting = Pose((xy[0], xy[1], floor + obj.size[2] / 2 + 0.002), obj_pose.wxyz)
+    place_tcp = resting.compose(task.grasp)
+    above = place_tcp.translated(dz=lift)
+    return above, (above if task.release == "drop" else place_tcp)
+
+
+def handover_point(scene: Scene) -> tuple[float, float, float]:
+    """Between the robot and the person, within easy reach of both."""
+    bx, by, _ = scene.robot_base.position
+    px, py, _ = scene.person_position
+    d = math.hypot(px - bx, py - by) or 1.0
+    k = min(HANDOVER_DISTANCE, 0.8 * d) / d
+    return (bx + (px - bx) * k, by + (py - by) * k, HANDOVER_HEIGHT)
+
+
+def free_spot(robot: Robot, scene: Scene, surface: Twin, obj: Twin) -> tuple[float, float]:
+    """A reachable point on a surface as far as possible from every other twin."""
+    sp = robot.object_pose(surface.id).position
+    others = [robot.object_pose(t.id).position for t in scene.twins if not t.surface and t.id != obj.id]
+    radii = [max(t.size[0], t.size[1]) / 2 for t in scene.twins if not t.surface and t.id != obj.id]
+    bx, by, _ = scene.robot_base.position
+    best, best_score = (sp[0], sp[1]), -1e9
+    for gx in np.linspace(-surface.size[0] / 2 + 0.05, surface.size[0] / 2 - 0.05, 15):
+        for gy in np.linspace(-surface.size[1] / 2 + 0.05, surface.size[1] / 2 - 0.05, 15):
+            x, y = sp[0] + gx, sp[1] + gy
+            r = math.hypot(x - bx, y - by)
+            if not 0.45 <= r <= 0.9:
+                continue
+            clear = min((math.hypot(x - o[0], y - o[1]) - rad for o, rad in zip(others, radii, strict=True)), default=1.0)
+            score = min(clear, 0.25) - 0.05 * abs(r - 0.65)
+            if score > best_score:
+                best, best_score = (float(x), float(y)), score
+    return best
+
+
+def _yaw_only(wxyz: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """Keep only the heading of an object's orientation (its frame stays z up)."""
+    w, x, y, z = wxyz
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+
+
+# ----- running it ------------------------------------------------------------
+
+
+@dataclass
+class Outcome:
+    """What ``studio pick`` prints: the result of one execution."""
+
+    status: str
+    object: str
+    destination: str
+    placed_in: str | None = None
+    final_position: tuple[float, float, float] | None = None
+    sim_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    message: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        pos = None if self.final_position is None else [round(v, 4) for v in self.final_position]
+        return {
+            "status": self.status,
+            "object": self.object,
+            "destination": self.destination,
+            "placed_in": self.placed_in,
+            "final_position": pos,
+            "sim_seconds": round(self.sim_seconds, 3),
+            "wall_seconds": round(self.wall_seconds, 3),
+            "message": self.message,
+        }
+
+
+#: (arm position reached, e.g. "P_pre") -> None; the task model follows execution through it.
+StepCallback = Callable[[str], None]
+
+
+@dataclass
+class Execution:
+    """One pick-and-place in progress; :meth:`poll` after each ``robot.advance``.
+
+    A generator walks the paper's order (Pre, G, F, Post, D, R), submitting one
+    command at a time and waiting for its single result, so the caller owns time:
+    a script line, a Stop button or a drop can step in between any two steps.
+    """
+
+    robot: Robot
+    scene: Scene
+    task: PickPlace
+    on_step: StepCallback | None = None
+    outcome: Outcome | None = None
+    arm: str = "P_1"
+    _gen: Generator[Command, CommandResult, Outcome] | None = field(default=None, repr=False)
+    _pending: str | None = None
+    _t0: float = 0.0
+    _wall0: float = 0.0
+
+    def start(self) -> None:
+        self._t0, self._wall0 = self.robot.state().time, time.perf_counter()
+        self._gen = self._steps()
+        self._submit(next(self._gen))
+
+    def poll(self) -> Outcome | None:
+        if self.outcome is not None or self._gen is None or self._pending is None:
+            return self.outcome
+        res = self.robot.result(self._pending)
+        if res is None:
+            return None
+        try:
+            self._submit(self._gen.send(res))
+        except StopIteration as done:
+            self._finish(done.value)
+        return self.outcome
+
+    def abort(self, status: str, message: str) -> Outcome:
+        self.robot.submit(Command("stop"))
+        self._finish(self._outcome(status, message))
+        return self.outcome  # type: ignore[return-value]
+
+    def _submit(self, cmd: Command) -> None:
+        self._pending = self.robot.submit(cmd)
+
+    def _finish(self, outcome: Outcome) -> None:
+        self._gen, self._pending = None, None
+        outcome.sim_seconds = self.robot.state().time - self._t0
+        outcome.wall_seconds = time.perf_counter() - self._wall0
+        self.outcome = outcome
+
+    def _reached(self, arm: str) -> None:
+        self.arm = arm
+        if self.on_step:
+            self.on_step(arm)
+
+    def _steps(self) -> Generator[Command, CommandResult, Outcome]:
+        t = self.task
+        try:
+            wp = plan_waypoints(self.robot, self.scene, t)
+        except PlanError as exc:
+            yield Command("stop")
+            return self._outcome(exc.status, str(exc))
+        held = t.object
+        res = yield Command("open")
+        res = yield Command("move", pose=wp.pregrasp)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_pre")
+        res = yield Command("move", pose=wp.grasp, linear=True, speed=0.5)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_g")
+        res = yield Command("close", force=t.force)
+        if res.held != held:
+            yield Command("open")
+            return self._outcome("missed", f"the gripper closed but is not holding the {held}")
+        self._reached("closed")
+        for pose, arm, kw in (
+            (wp.postgrasp, "P_post", {"linear": True, "speed": 0.5}),
+            (wp.above_destination, "P_d", {}),
+        ):
+            res = yield Command("move", pose=pose, watch_held=held, **kw)
+            if res.status != "ok":
+                return self._outcome(_status(res), res.message)
+            self._reached(arm)
+        if t.release == "place" and t.destination.twin != PERSON:
+            res = yield Command("move", pose=wp.release.translated(dz=-0.01), linear=True, speed=0.25, watch_held=held, until_contact=True)
+            if res.status not in ("ok", "contact"):
+                return self._outcome(_status(res), res.message)
+        yield Command("open")
+        self._reached("P_r")
+        yield Command("move", pose=self.robot.state().tcp.translated(dz=RETREAT), linear=True)
+        for _ in range(3):  # let the object come to rest before judging where it is
+            res = yield Command("open")
+        return self._judge()
+
+    def _judge(self) -> Outcome:
+        dest = self.task.destination.twin
+        if dest == PERSON:
+            return self._outcome("success", f"handed the {self.task.object} over")
+        placed = self.robot.resting_in(self.task.object)
+        if placed == dest:
+            return self._outcome("success", f"the {self.task.object} is in the {dest}" if self.scene.twin(dest).container else f"the {self.task.object} is on the {dest}")
+        where = f"in/on the {placed}" if placed else "somewhere else"
+        return self._outcome("dropped", f"released the {self.task.object}, but it came to rest {where}")
+
+    def _outcome(self, status: str, message: str) -> Outcome:
+        obj = self.task.object
+        pos = self.robot.object_pose(obj).position if self.scene.has(obj) else None
+        placed = self.robot.resting_in(obj) if self.scene.has(obj) else None
+        return Outcome(status, obj, self.task.destination.twin, placed, pos, message=message)
+
+
+def _status(res: CommandResult) -> str:
+    return {"unreachable": "unreachable", "dropped": "dropped"}.get(res.status, "error")
+
+
+def run_blocking(robot: Robot, execution: Execution, step: float = 1 / 30, timeout: float = 120.0) -> Outcome:
+    """Run an execution to its end as fast as the robot allows (headless CLI, tests)."""
+    execution.start()
+    elapsed = 0.0
+    while (out := execution.poll()) is None:
+        if elapsed > timeout:
+            return execution.abort("error", f"the task did not finish within {timeout:.0f} s")
+        robot.advance(step)
+        elapsed += step
+    return out
