@@ -88,10 +88,10 @@ class PersonPopulation:
 
     v_max: tuple[float, float] = (0.55, 0.05)
     reach: tuple[float, float] = (0.8, 0.02)
-    delta1: tuple[float, float] = (0.25, 0.0)
+    delta1: tuple[float, float] = (0.3, 0.0)
     delta1_drift: float = -0.06
-    delta2_with_robot: tuple[float, float] = (-0.25, 0.25)
-    delta2_with_person: tuple[float, float] = (-0.7, 0.25)
+    delta2_with_robot: tuple[float, float] = (-0.3, 0.25)
+    delta2_with_person: tuple[float, float] = (-0.65, 0.25)
     speed_omega: float = 6.0
     heading_noise: float = 0.4
     selection_noise: float = 0.2
