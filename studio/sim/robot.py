@@ -13,7 +13,7 @@ run every few steps only, keeping the project's overhead over bare
 from __future__ import annotations
 
 import math
-from collections.abc import Generator, Iterator
+from collections.abc import Generator
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +30,7 @@ ARM_EFFORT = (330.0, 330.0, 150.0, 54.0, 54.0, 54.0)
 #: Fraction of the UR-10's joint speed limits used by default: brisk, yet legible to a person.
 DEFAULT_SPEED = 0.35
 CHECK_EVERY = 8  # physics steps between contact checks (30 Hz at 240 Hz)
+CONTROL_EVERY = 2  # physics steps per arm set-point (120 Hz control, as on the real UR's 125 Hz)
 OPEN_FORCE = 40.0
 LINEAR_STEP = 0.01  # metres between IK waypoints of a straight-line move
 
@@ -58,6 +59,8 @@ class SimRobot:
         self._closed = False
         self._held: str | None = None
         self._step_count = 0
+        self._sent_arm: np.ndarray | None = None
+        self._sent_fingers: tuple[float, float] | None = None
         self.events: list[tuple[float, str, str]] = []  # (time, kind, detail): arrived, grasped, dropped...
 
     # ----- the Robot interface -----------------------------------------
@@ -158,15 +161,22 @@ class SimRobot:
             self._running = None
 
     def _apply_targets(self) -> None:
+        """Send motor targets to pybullet, only when they changed (targets persist there)."""
         c, w = self.world.client, self.world
-        c.setJointMotorControlArray(
-            w.robot, w.arm_joints, pb.POSITION_CONTROL, targetPositions=self._q_target.tolist(),
-            forces=ARM_EFFORT, positionGains=[0.3] * 6,
-        )  # fmt: skip
-        c.setJointMotorControlArray(
-            w.robot, w.finger_joints, pb.POSITION_CONTROL, targetPositions=[self._finger_target] * 2,
-            forces=[self._finger_force] * 2, positionGains=[0.05] * 2, velocityGains=[1.0] * 2,
-        )  # fmt: skip
+        arm = self._q_target
+        if arm is not self._sent_arm:
+            c.setJointMotorControlArray(
+                w.robot, w.arm_joints, pb.POSITION_CONTROL, targetPositions=arm.tolist(),
+                forces=ARM_EFFORT, positionGains=[0.3] * 6,
+            )  # fmt: skip
+            self._sent_arm = arm
+        fingers = (self._finger_target, self._finger_force)
+        if fingers != self._sent_fingers:
+            c.setJointMotorControlArray(
+                w.robot, w.finger_joints, pb.POSITION_CONTROL, targetPositions=[fingers[0]] * 2,
+                forces=[fingers[1]] * 2, positionGains=[0.05] * 2, velocityGains=[1.0] * 2,
+            )  # fmt: skip
+            self._sent_fingers = fingers
 
     def _finish_running(self, status: str, message: str) -> None:
         if self._running is not None:
@@ -223,10 +233,11 @@ class SimRobot:
         speed = DEFAULT_SPEED * max(0.05, min(1.0, cmd.speed))
         limits = np.asarray(VELOCITY_LIMITS) * speed
         start = self._q_target.copy()
-        for q in trajectory(start, waypoints, limits, TIME_STEP):
+        for q in trajectory(start, waypoints, limits, TIME_STEP * CONTROL_EVERY):
             self._q_target = q
-            yield
-            if self._step_count % CHECK_EVERY == 0:
+            for _ in range(CONTROL_EVERY):
+                yield
+            if self._step_count % CHECK_EVERY < CONTROL_EVERY:
                 verdict = self._watch(cmd)
                 if verdict is not None:
                     self._q_target = self.joints()
@@ -235,7 +246,7 @@ class SimRobot:
             yield
             if self._step_count % CHECK_EVERY == 0 and (verdict := self._watch(cmd)) is not None:
                 return verdict
-            if float(np.max(np.abs(self.joints() - self._q_target))) < 2e-3:
+            if self._step_count % 4 == 0 and float(np.max(np.abs(self.joints() - self._q_target))) < 2e-3:
                 break
         self._held = self.held_object() if self._closed else None
         return CommandResult(cmd.id, "ok", "arrived", self._held)
@@ -270,9 +281,9 @@ class SimRobot:
     def _open(self, cmd: Command) -> Motion:
         self._closed, self._held = False, None
         self._finger_target, self._finger_force = FINGER_MAX * 0.9, OPEN_FORCE
-        for _ in range(int(1.5 / TIME_STEP)):
+        for i in range(int(1.5 / TIME_STEP)):
             yield
-            if self.gripper_width() >= 2 * FINGER_MAX * 0.88:
+            if i % 4 == 3 and self.gripper_width() >= 2 * FINGER_MAX * 0.88:
                 break
         return CommandResult(cmd.id, "ok", "opened", None)
 
@@ -282,37 +293,37 @@ class SimRobot:
             return (yield from _nothing(CommandResult(cmd.id, "error", f"force {force} N outside 0-200 N")))
         self._finger_target, self._finger_force, self._closed = 0.0, force, True
         last, still = self.gripper_width(), 0
-        for _ in range(int(2.0 / TIME_STEP)):
+        for i in range(int(2.0 / TIME_STEP)):
             yield
+            if i % 4:
+                continue
             width = self.gripper_width()
-            still = still + 1 if abs(width - last) < 2e-5 else 0
+            still = still + 1 if abs(width - last) < 8e-5 else 0
             last = width
-            if still > 24 or width < 1e-3:
+            if still > 6 or width < 1e-3:
                 break
         self._held = self.held_object()
         msg = f"holding the {self._held}" if self._held else "closed on nothing"
         return CommandResult(cmd.id, "ok", msg, self._held)
 
 
-def trajectory(start: np.ndarray, waypoints: list[np.ndarray], limits: np.ndarray, dt: float) -> Iterator[np.ndarray]:
-    """Joint targets at every ``dt``: one min-jerk segment for a single goal, or a
-    constant-speed pass through dense waypoints with min-jerk start and stop."""
-    points = [start, *waypoints]
-    seg = [np.abs(b - a) for a, b in zip(points[:-1], points[1:], strict=True)]
+def trajectory(start: np.ndarray, waypoints: list[np.ndarray], limits: np.ndarray, dt: float) -> np.ndarray:
+    """Joint targets at every ``dt`` (one row each): min-jerk timing along the
+    piecewise-linear joint path through the waypoints, within the speed limits."""
+    points = np.vstack([start, *waypoints])
+    seg = np.abs(np.diff(points, axis=0))
     # time for each segment at the speed limits; min-jerk peaks at 1.875x the mean speed
-    durations = [max(float(np.max(d / limits)), 1e-6) for d in seg]
-    total = sum(durations) * 1.875
-    total = max(total, 0.3 if len(waypoints) == 1 else 0.2)
+    durations = np.maximum(np.max(seg / limits, axis=1), 1e-6)
+    total = max(float(durations.sum()) * 1.875, 0.3 if len(waypoints) == 1 else 0.2)
     cum = np.concatenate([[0.0], np.cumsum(durations)])
-    cum /= cum[-1] if cum[-1] > 0 else 1.0
+    cum /= cum[-1]
     n = max(1, int(math.ceil(total / dt)))
-    for i in range(1, n + 1):
-        s = i / n
-        u = 10 * s**3 - 15 * s**4 + 6 * s**5  # min-jerk progress 0..1
-        k = min(int(np.searchsorted(cum, u, side="right")) - 1, len(points) - 2)
-        span = cum[k + 1] - cum[k]
-        a = 0.0 if span <= 0 else (u - cum[k]) / span
-        yield points[k] + (points[k + 1] - points[k]) * a
+    s = np.arange(1, n + 1) / n
+    u = 10 * s**3 - 15 * s**4 + 6 * s**5  # min-jerk progress 0..1
+    k = np.clip(np.searchsorted(cum, u, side="right") - 1, 0, len(points) - 2)
+    span = cum[k + 1] - cum[k]
+    a = np.where(span > 0, (u - cum[k]) / np.where(span > 0, span, 1.0), 0.0)
+    return points[k] + (points[k + 1] - points[k]) * a[:, None]
 
 
 def interpolate_poses(start: Pose, end: Pose, n: int) -> list[Pose]:

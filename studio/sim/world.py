@@ -7,7 +7,11 @@ the two, FIELD_NOTES), link inertias as in the URDF, fingers geared together.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,11 +38,37 @@ class TwinBody:
     body_to_twin: Pose
 
 
+@contextlib.contextmanager
+def native_output_silenced() -> Iterator[None]:
+    """Silence what pybullet's C code prints (``argv[0]=``, importer warnings) on fds 1 and 2.
+
+    It would otherwise corrupt the JSON that CLI commands print on stdout.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
+
+
 class World:
     """A pybullet simulation of one scene."""
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
+        with native_output_silenced():
+            self._build()
+
+    def _build(self) -> None:
+        scene = self.scene
         self.client = BulletClient(connection_mode=pb.DIRECT)
         c = self.client
         c.setAdditionalSearchPath(pybullet_data.getDataPath())

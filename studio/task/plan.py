@@ -151,13 +151,15 @@ def free_spot(robot: Robot, scene: Scene, surface: Twin, obj: Twin) -> tuple[flo
     others = [robot.object_pose(t.id).position for t in scene.twins if not t.surface and t.id != obj.id]
     radii = [max(t.size[0], t.size[1]) / 2 for t in scene.twins if not t.surface and t.id != obj.id]
     bx, by, _ = scene.robot_base.position
+    px, py, _ = scene.person_position
+    toward = np.array([px - bx, py - by]) / (math.hypot(px - bx, py - by) or 1.0)
     best, best_score = (sp[0], sp[1]), -1e9
     for gx in np.linspace(-surface.size[0] / 2 + 0.05, surface.size[0] / 2 - 0.05, 15):
         for gy in np.linspace(-surface.size[1] / 2 + 0.05, surface.size[1] / 2 - 0.05, 15):
             x, y = sp[0] + gx, sp[1] + gy
             r = math.hypot(x - bx, y - by)
-            if not 0.45 <= r <= 0.9:
-                continue
+            if not 0.45 <= r <= 0.9 or np.dot([x - bx, y - by], toward) < 0.3 * r:
+                continue  # within easy reach, on the person's side of the robot
             clear = min((math.hypot(x - o[0], y - o[1]) - rad for o, rad in zip(others, radii, strict=True)), default=1.0)
             score = min(clear, 0.25) - 0.05 * abs(r - 0.65)
             if score > best_score:

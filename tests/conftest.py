@@ -1,0 +1,38 @@
+"""Shared fixtures: scenes and a simulated robot (the real pybullet world, not a mock)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from studio.scene import Scene, load_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="session")
+def scene() -> Scene:
+    return load_scene()
+
+
+@pytest.fixture()
+def write_scene(tmp_path):
+    """Write a scene document to a file and return its path."""
+
+    def _write(doc, name: str = "scene.json") -> Path:
+        path = tmp_path / name
+        path.write_text(doc if isinstance(doc, str) else json.dumps(doc))
+        return path
+
+    return _write
+
+
+@pytest.fixture()
+def sim_robot(scene):
+    from studio.sim.robot import SimRobot
+
+    robot = SimRobot(scene)
+    yield robot
+    robot.close()

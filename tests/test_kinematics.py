@@ -1,0 +1,75 @@
+"""The analytic UR-10 IK: every solution exact, the nearest chosen, limits kept, failures typed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from studio.pose import Pose
+from studio.sim.kinematics import LOWER, UPPER, UR10Kinematics
+from studio.sim.robot_model import ARM_JOINTS, resolved_urdf
+from studio.sim.world import native_output_silenced
+
+
+def random_configs(n: int, seed: int = 7) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, size=(n, 6))
+    return q
+
+
+def test_ik_round_trip_all_solutions_exact():
+    kin = UR10Kinematics(Pose.from_xyz_yaw((0.1, -0.2, 0.0), 0.4))
+    worst_p = worst_r = 0.0
+    counted = 0
+    for q in random_configs(500):
+        target = kin.fk(q)
+        res = kin.ik(target, tuple(q))
+        assert res.ok, res.reason
+        assert 1 <= len(res.solutions) <= 8
+        for sol in res.solutions:
+            dp, dr = kin.fk(sol).distance(target)
+            worst_p, worst_r = max(worst_p, dp), max(worst_r, dr)
+            assert all(lo - 1e-9 <= v <= hi + 1e-9 for v, lo, hi in zip(sol, LOWER, UPPER, strict=True))
+            counted += 1
+    assert counted >= 500 * 4
+    assert worst_p < 1e-6 and worst_r < 1e-6
+
+
+def test_ik_picks_the_solution_nearest_the_current_joints():
+    kin = UR10Kinematics()
+    for q in random_configs(100, seed=3):
+        res = kin.ik(kin.fk(q), tuple(q))
+        assert np.allclose(res.joints, q, atol=1e-6)
+
+
+def test_unreachable_pose_is_a_typed_result_not_an_exception():
+    kin = UR10Kinematics()
+    res = kin.ik(Pose((2.5, 0.0, 0.3), (0.0, 1.0, 0.0, 0.0)))
+    assert not res.ok and res.joints is None
+    assert "reach" in res.reason
+
+
+def test_fk_matches_pybullet():
+    with native_output_silenced():
+        cid = pb.connect(pb.DIRECT)
+        rid = pb.loadURDF(str(resolved_urdf()), useFixedBase=True, physicsClientId=cid)
+    try:
+        joints = {pb.getJointInfo(rid, i, physicsClientId=cid)[1].decode(): i for i in range(pb.getNumJoints(rid, physicsClientId=cid))}
+        tcp = next(i for i in range(pb.getNumJoints(rid, physicsClientId=cid)) if pb.getJointInfo(rid, i, physicsClientId=cid)[12] == b"tcp")
+        kin = UR10Kinematics()
+        for q in random_configs(50, seed=11):
+            for name, v in zip(ARM_JOINTS, q, strict=True):
+                pb.resetJointState(rid, joints[name], v, physicsClientId=cid)
+            pos = pb.getLinkState(rid, tcp, computeForwardKinematics=True, physicsClientId=cid)[0]
+            assert np.linalg.norm(np.subtract(pos, kin.fk(q).position)) < 1e-6
+    finally:
+        pb.disconnect(cid)
+
+
+@pytest.mark.parametrize("target", [(0.6, 0.0, 0.1), (0.4, -0.5, 0.3), (-0.5, 0.6, 0.05)])
+def test_gripper_down_targets_on_the_table_are_reachable(target):
+    kin = UR10Kinematics()
+    res = kin.ik(Pose(target, (0.0, 1.0, 0.0, 0.0)), (0.0, -1.9, 1.9, -1.57, -1.57, 0.0))
+    assert res.ok
+    assert kin.fk(res.joints).distance(Pose(target, (0.0, 1.0, 0.0, 0.0)))[0] < 1e-9

@@ -1,0 +1,112 @@
+"""Physical pick-and-place in pybullet: every graspable twin into the box and the tray."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from studio.robot import Command, run_to_completion
+from studio.task.plan import Execution, PickPlace, run_blocking
+
+GRASPABLE = ["red_cube", "blue_cube", "green_cylinder", "red_ball", "yellow_duck", "mug"]
+
+
+@pytest.fixture(scope="module")
+def robot(scene):
+    from studio.sim.robot import SimRobot
+
+    r = SimRobot(scene)
+    yield r
+    r.close()
+
+
+@pytest.mark.parametrize("release", ["place", "drop"])
+@pytest.mark.parametrize("dest", ["box", "tray"])
+@pytest.mark.parametrize("obj", GRASPABLE)
+def test_every_graspable_twin_goes_into_each_container(robot, scene, obj, dest, release):
+    robot.reset()
+    outcome = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, obj, dest, release=release)))
+    assert outcome.status == "success", outcome.message
+    assert outcome.placed_in == dest
+    assert robot.resting_in(obj) == dest
+    assert outcome.sim_seconds > 3.0  # it really moved, at the arm's speed
+
+
+def test_unreachable_target_changes_nothing(write_scene, scene):
+    from studio.scene import load_scene
+    from studio.sim.robot import SimRobot
+
+    doc = json.loads(scene.path.read_text())
+    doc["twins"][0]["position"] = [1.6, -0.2, 0.025]
+    far = load_scene(write_scene(doc))
+    robot = SimRobot(far)
+    try:
+        before_q = robot.joints().copy()
+        before = {t: robot.object_pose(t).position for t in far.ids}
+        out = run_blocking(robot, Execution(robot, far, PickPlace.with_defaults(far, "red_cube", "box")))
+        assert out.status == "unreachable"
+        assert "reach" in out.message
+        assert np.allclose(robot.joints(), before_q, atol=1e-3)
+        for t, p in before.items():
+            assert np.allclose(robot.object_pose(t).position, p, atol=1e-3), t
+    finally:
+        robot.close()
+
+
+def test_grasp_is_physical_opening_drops_the_object(robot, scene):
+    """No weld: open the gripper while carrying and the object falls."""
+    robot.reset()
+    task = PickPlace.with_defaults(scene, "red_cube", "box")
+    ex = Execution(robot, scene, task)
+    ex.start()
+    while ex.arm != "P_post":
+        robot.advance(1 / 30)
+        ex.poll()
+    assert robot.held_object() == "red_cube"
+    z_held = robot.object_pose("red_cube").position[2]
+    run_to_completion(robot, Command("open"))
+    robot.advance(1.0)
+    assert robot.object_pose("red_cube").position[2] < z_held - 0.1
+    assert robot.held_object() is None
+
+
+def test_stop_halts_a_motion(robot, scene):
+    robot.reset()
+    target = robot.kin.fk(robot.joints()).translated(dx=0.3, dz=-0.2)
+    cid = robot.submit(Command("move", pose=target))
+    robot.advance(0.5)
+    robot.submit(Command("stop"))
+    assert robot.result(cid).status == "stopped"
+    q = robot.joints().copy()
+    robot.advance(1.0)
+    assert np.max(np.abs(robot.joints() - q)) < 0.02
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_cli_pick_prints_one_json_outcome():
+    proc = run_cli("pick", "blue_cube", "--to", "tray", "--release", "drop")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert set(out) == {"status", "object", "destination", "placed_in", "final_position", "sim_seconds", "wall_seconds", "message"}
+    assert out["status"] == "success" and out["placed_in"] == "tray" and len(out["final_position"]) == 3
+
+
+def test_cli_pick_unknown_id_lists_known_ids():
+    proc = run_cli("pick", "banana", "--to", "box")
+    assert proc.returncode == 2
+    assert "banana" in proc.stderr and "red_cube" in proc.stderr and "Traceback" not in proc.stderr
+    proc = run_cli("pick", "red_cube", "--to", "mug")
+    assert proc.returncode == 2 and "box" in proc.stderr
+
+
+def test_cli_pick_bad_scene_is_a_clear_error(write_scene):
+    path = write_scene("{ not json")
+    proc = run_cli("pick", "red_cube", "--to", "box", "--scene", str(path))
+    assert proc.returncode == 2 and "not valid JSON" in proc.stderr and "Traceback" not in proc.stderr
