@@ -42,6 +42,9 @@ def test_step_runs_fixed_euler_steps_whatever_the_frame_rate() -> None:
     assert task.step(0.05) == 1
     assert task.step(0.01) == 0
     assert task.state().time == pytest.approx(0.3)
+    task.reset()
+    s = task.state()
+    assert s.time == 0.0 and s.phase == "pick" and s.cycles == 0
 
 
 def test_browser_hand_picks_up_and_places_alone() -> None:

@@ -194,6 +194,11 @@ class JointTask:
 
     # ------------------------------------------------------------------ public API
 
+    def reset(self) -> None:
+        """Back to t = 0 with a fresh object/target pair (the RNG stream continues)."""
+        self._accum = 0.0
+        self._reset_state()
+
     def set_coactor_hand(self, x: float, y: float, session: int = 0) -> None:
         """Where the external co-actor's hand is now (clipped to the table)."""
         cfg = self.config
