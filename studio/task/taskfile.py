@@ -119,7 +119,9 @@ class TaughtTask:
     description: str = ""
 
     def __post_init__(self) -> None:
-        values = {Param(p): _decode(Param(p), _encode(Param(p), v)) for p, v in self.values.items()}
+        values = {
+            Param(p): _decode(Param(p), encode_value(Param(p), v)) for p, v in self.values.items()
+        }
         object.__setattr__(self, "values", MappingProxyType(values))
         object.__setattr__(
             self, "provenance", MappingProxyType({Param(p): v for p, v in self.provenance.items()})
@@ -159,7 +161,7 @@ class TaughtTask:
         data["scene"] = {"name": self.scene_name, "hash": self.scene_hash}
         data["parameters"] = {
             p.value: {
-                "value": _encode(p, self.values[p]),
+                "value": encode_value(p, self.values[p]),
                 "provenance": self.provenance[p].to_json(),
             }
             for p in ORDER
@@ -173,7 +175,8 @@ def _unknown(state: TaskState, p: Param) -> Provenance:
     return Provenance(Modality.DEFAULT if is_default else Modality.IMPORT)
 
 
-def _encode(p: Param, v: Any) -> Any:
+def encode_value(p: Param, v: Any) -> Any:
+    """A parameter's value as the file writes it (poses as Pose JSON, numbers rounded to 1 µm)."""
     if p in POSE_PARAMS:
         return v.to_json()
     if p is Param.F:

@@ -1,0 +1,68 @@
+"""``studio statechart``: a taught task, or the whole task model, as an XState state chart.
+
+    studio statechart TASK.json [--scene FILE] [-o OUT.json]
+    studio statechart --model [-o OUT.json]
+
+A task file that cannot be loaded exits with status 2 and its problems, one a
+line, on stderr; nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+from studio.scene import SceneError, load_scene
+from studio.task.statechart import model_chart, task_chart
+from studio.task.taskfile import TaskFileError, load_task
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("task", nargs="?", type=Path, help="a taught task file (teachin-task/1)")
+    parser.add_argument(
+        "--model", action="store_true", help="write the whole task model (the paper's Figure 2)"
+    )
+    parser.add_argument(
+        "--scene", type=Path, help="scene file (default: scenes/<the task's scene name>.json)"
+    )
+    parser.add_argument("-o", "--output", type=Path, help="write here instead of to stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.model == (args.task is not None):
+        print("studio statechart: give either a TASK.json or --model", file=sys.stderr)
+        return 2
+    try:
+        chart = model_chart() if args.model else _task_chart(args.task, args.scene)
+    except (TaskFileError, SceneError) as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    return _write(chart, args.output)
+
+
+def _task_chart(task_path: Path, scene_path: Path | None) -> dict[str, Any]:
+    scene = load_scene(scene_path) if scene_path else None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        task = load_task(task_path, scene)
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    return task_chart(task)
+
+
+def _write(chart: dict[str, Any], output: Path | None) -> int:
+    text = json.dumps(chart, indent=2, ensure_ascii=False) + "\n"
+    if output is None:
+        sys.stdout.write(text)
+        return 0
+    try:
+        output.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        print(f"{output}: cannot write the state chart ({exc.strerror})", file=sys.stderr)
+        return 2
+    print(f"wrote {output}", file=sys.stderr)
+    return 0
