@@ -1,0 +1,295 @@
+"""The studio side of teachin-mqtt/1: :class:`MqttRobot` is a :class:`studio.robot.Robot`
+whose arm is another process, reached through an MQTT broker.
+
+The executor cannot tell it from the in-process simulator: ``submit`` publishes
+and returns, ``advance`` waits real time while paho's thread receives,
+``result`` gives each command's one result. What the network adds is made
+explicit instead of hanging the task: a robot that is gone gives ``offline``
+results at once, one that stops answering gives ``timeout``; duplicates and
+stale messages are ignored by id and sequence; bad payloads are logged and dropped.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import threading
+import time
+import uuid
+from collections import deque
+from dataclasses import dataclass, replace
+from typing import Any
+
+from studio.pose import Pose
+from studio.remote.link import Link
+from studio.remote.protocol import (
+    Topics,
+    command_body,
+    objects_from,
+    result_from,
+    state_from,
+)
+from studio.robot import Command, CommandResult, RobotState
+
+log = logging.getLogger("studio.remote")
+
+DEFAULT_TIMEOUT = 5.0
+_NO_STATE = RobotState((0.0,) * 6, Pose((0.0, 0.0, 0.0)), 0.0, False, None, False, online=False)
+
+
+class RobotUnavailable(RuntimeError):
+    """The robot cannot be asked right now (offline, or no answer in time); says which."""
+
+
+@dataclass
+class _Pending:
+    local_id: str
+    kind: str
+    body: dict[str, Any]
+    session: str | None
+    deadline: float
+
+
+class MqttRobot:
+    """A robot cell over MQTT; implements :class:`studio.robot.Robot`.
+
+    ``timeout`` is how long a command may go without a sign of life (the robot's
+    state stream lists the commands it is working on, so long motions are fine)
+    and how long a query (``reachable``, ``reset``) may take.
+    """
+
+    def __init__(self, broker_url: str, cell: str, timeout: float = DEFAULT_TIMEOUT) -> None:
+        self.broker_url, self.cell, self.timeout = broker_url, cell, float(timeout)
+        self.topics = Topics(cell)
+        self.client = "s" + uuid.uuid4().hex[:10]
+        self._lock = threading.Condition(threading.RLock())
+        self._pending: dict[str, _Pending] = {}
+        self._results: dict[str, CommandResult] = {}
+        self._answers: dict[str, dict[str, Any]] = {}
+        self._queries = itertools.count(1)
+        self._cancels = itertools.count(1)
+        self._state: RobotState | None = None
+        self._state_seq = -1
+        self._state_wall = 0.0
+        self._event_seq = -1
+        self._objects: dict[str, tuple[Pose, str | None]] = {}
+        self._robot_session: str | None = None
+        self._robot_online = False
+        self._events: deque[dict[str, Any]] = deque(maxlen=1000)
+        self.ignored = 0  # duplicate, stale or foreign messages ignored (diagnostics, tests)
+        t = self.topics
+        subscriptions = {
+            t.of("connection"): "connection", t.of("state"): "state", t.of("result"): "result",
+            t.of("event"): "event", t.of("answer"): "answer",
+        }  # fmt: skip
+        self.link = Link(
+            broker_url, f"studio-{cell}-{self.client}", t.studio_connection(self.client),
+            lambda s: {"session": self.client, "role": "studio", "state": s},
+            subscriptions, self._on_message, self._on_link,
+        )  # fmt: skip
+        self.link.start()
+
+    # ----- the Robot interface ------------------------------------------------------
+    def submit(self, command: Command) -> str:
+        """Publish and return at once; offline gives an ``offline`` result immediately."""
+        with self._lock:
+            self._results.pop(command.id, None)
+            if not self.online:
+                msg = f"the robot of cell '{self.cell}' is offline; {command.kind} not sent"
+                self._results[command.id] = CommandResult(command.id, "offline", msg)
+                return command.id
+            wire_id = f"{self.client}:{command.id}"
+            body = command_body(command, wire_id, self.client)
+            deadline = time.monotonic() + self.timeout
+            self._pending[wire_id] = _Pending(command.id, command.kind, body, self._robot_session, deadline)
+            self.link.publish("command", self.topics.of("command"), body)
+        return command.id
+
+    def advance(self, seconds: float) -> None:
+        """The robot runs in real time: wait, while paho's thread takes in what arrives."""
+        time.sleep(max(0.0, seconds))
+        with self._lock:
+            self._expire()
+
+    def result(self, command_id: str) -> CommandResult | None:
+        with self._lock:
+            self._expire()
+            return self._results.get(command_id)
+
+    def state(self) -> RobotState:
+        with self._lock:
+            return replace(self._state or _NO_STATE, online=self.online)
+
+    def object_pose(self, twin_id: str) -> Pose:
+        """From the state stream (10 Hz, and fresh with every result)."""
+        return self._object(twin_id)[0]
+
+    def resting_in(self, twin_id: str) -> str | None:
+        return self._object(twin_id)[1]
+
+    def reachable(self, pose: Pose) -> bool:
+        """Asked of the robot (its own inverse kinematics); raises :class:`RobotUnavailable`."""
+        answer = self._query("reachable", pose)
+        if not answer["ok"]:
+            log.warning("cell %s: reachable failed: %s", self.cell, answer["message"])
+        return bool(answer.get("reachable"))
+
+    def reset(self) -> None:
+        answer = self._query("reset", None)
+        if not answer["ok"]:
+            raise RobotUnavailable(f"cell '{self.cell}': {answer['message']}")
+
+    def close(self) -> None:
+        self.link.stop()
+
+    # ----- beyond the interface --------------------------------------------------------
+    @property
+    def online(self) -> bool:
+        """Connected to the broker, and the robot's retained presence says ONLINE."""
+        return self.link.connected and self._robot_online
+
+    def wait_online(self, timeout: float) -> bool:
+        """Until online with a first full state (objects included), or ``timeout`` passes."""
+        with self._lock:
+            return self._lock.wait_for(lambda: self.online and bool(self._objects), timeout)
+
+    def events(self) -> list[dict[str, Any]]:
+        """The robot's recent events (arrived, grasped, dropped, unreachable, faulted, stopped)."""
+        with self._lock:
+            return list(self._events)
+
+    # ----- arrivals (paho's network thread) ------------------------------------------------
+    def _on_link(self, up: bool) -> None:
+        with self._lock:
+            if not up:
+                self._robot_online = False  # unknown until the retained presence arrives again
+            self._lock.notify_all()
+
+    def _on_message(self, kind: str, _topic: str, data: dict[str, Any]) -> None:
+        with self._lock:
+            {
+                "connection": self._on_presence, "state": self._on_state, "result": self._on_result,
+                "event": self._on_event, "answer": self._on_answer,
+            }[kind](data)  # fmt: skip
+            self._lock.notify_all()
+
+    def _on_presence(self, data: dict[str, Any]) -> None:
+        session, online = data["session"], data["state"] == "ONLINE"
+        if data["role"] != "robot" or (not online and session != self._robot_session):
+            self.ignored += 1
+            return
+        if not online:
+            self._robot_online = False
+            self._fail_pending("offline", f"the robot of cell '{self.cell}' went offline ({data['state']})")
+            return
+        if session != self._robot_session:
+            self._fail_pending("offline", f"the robot of cell '{self.cell}' restarted; the command was lost")
+            self._robot_session, self._state_seq, self._event_seq = session, -1, -1
+        was, self._robot_online = self._robot_online, True
+        if not was:  # back after a broker outage: resend, the robot answers duplicates from memory
+            for pending in self._pending.values():
+                self.link.publish("command", self.topics.of("command"), pending.body)
+
+    def _on_state(self, data: dict[str, Any]) -> None:
+        if not self._fresh_state(data):
+            return
+        now = time.monotonic()
+        for wire_id in data["active"]:
+            if (pending := self._pending.get(wire_id)) is not None:
+                pending.deadline = now + self.timeout
+        self._take_state(data, data["seq"])
+
+    def _fresh_state(self, data: dict[str, Any]) -> bool:
+        if data["session"] != self._robot_session or data["seq"] <= self._state_seq:
+            self.ignored += 1
+            return False
+        return True
+
+    def _take_state(self, body: dict[str, Any], seq: int) -> None:
+        state, objects = state_from(body, True), objects_from(body)
+        self._state, self._state_seq, self._state_wall = state, seq, time.monotonic()
+        self._objects.update(objects)
+
+    def _on_result(self, data: dict[str, Any]) -> None:
+        pending = self._pending.pop(data["id"], None)
+        if pending is None:  # a duplicate, an answer given up on, or another studio's
+            self.ignored += 1
+            return
+        self._results[pending.local_id] = result_from(data, pending.local_id)
+        if "state" in data and data["session"] == self._robot_session and data["seq"] > self._state_seq:
+            self._take_state(data["state"], data["seq"])  # the state the result left behind
+
+    def _on_event(self, data: dict[str, Any]) -> None:
+        if data["session"] != self._robot_session or data["seq"] <= self._event_seq:
+            self.ignored += 1
+            return
+        self._event_seq = data["seq"]
+        self._events.append(data)
+
+    def _on_answer(self, data: dict[str, Any]) -> None:
+        if data["id"].startswith(self.client + ":"):
+            self._answers[data["id"]] = data
+
+    # ----- time-outs, queries, helpers ----------------------------------------------------------
+    def _expire(self) -> None:
+        """Commands without a sign of life for ``timeout``: a clear ``timeout`` result each."""
+        now = time.monotonic()
+        for wire_id, pending in list(self._pending.items()):
+            if pending.deadline > now:
+                continue
+            del self._pending[wire_id]
+            age = f"its last state is {now - self._state_wall:.1f} s old" if self._state else "no state yet"
+            msg = (
+                f"no answer from the robot of cell '{self.cell}' to {pending.kind} "
+                f"{pending.local_id} within {self.timeout:.1f} s ({age})"
+            )
+            self._results[pending.local_id] = CommandResult(pending.local_id, "timeout", msg)
+            log.warning(msg)
+            self._cancel()
+
+    def _cancel(self) -> None:
+        """After a timeout, stop the robot: if it wakes up, it must not finish a stale motion."""
+        if self.link.connected:
+            wire_id = f"{self.client}:cancel-{next(self._cancels)}"
+            body = command_body(Command("stop"), wire_id, self.client)
+            self.link.publish("command", self.topics.of("command"), body)
+
+    def _fail_pending(self, status: str, message: str) -> None:
+        for pending in self._pending.values():
+            self._results[pending.local_id] = CommandResult(pending.local_id, status, message)  # type: ignore[arg-type]
+        self._pending.clear()
+
+    def _query(self, kind: str, pose: Pose | None) -> dict[str, Any]:
+        with self._lock:
+            if not self.online:
+                raise RobotUnavailable(f"the robot of cell '{self.cell}' is offline ({kind})")
+            qid = f"{self.client}:q{next(self._queries)}"
+            body = {"id": qid, "client": self.client, "kind": kind, "pose": pose and pose.to_json()}
+            self.link.publish("query", self.topics.of("query"), body)
+            if not self._lock.wait_for(lambda: qid in self._answers, self.timeout):
+                raise RobotUnavailable(
+                    f"no answer from the robot of cell '{self.cell}' to {kind} within {self.timeout:.1f} s"
+                )
+            return self._answers.pop(qid)
+
+    def _object(self, twin_id: str) -> tuple[Pose, str | None]:
+        with self._lock:
+            try:
+                return self._objects[twin_id]
+            except KeyError:
+                raise KeyError(f"'{twin_id}' is not in the state stream of cell '{self.cell}'") from None
+
+
+def connect_robot(broker_url: str, cell: str, timeout: float = 10.0) -> MqttRobot:
+    """An :class:`MqttRobot` whose robot is online, or :class:`RobotUnavailable` saying why not."""
+    robot = MqttRobot(broker_url, cell, timeout=min(timeout, DEFAULT_TIMEOUT))
+    if robot.wait_online(timeout):
+        return robot
+    reachable = robot.link.connected
+    robot.close()
+    if not reachable:
+        raise RobotUnavailable(f"cannot reach the MQTT broker at {broker_url} (is it running?)")
+    raise RobotUnavailable(
+        f"no robot online for cell '{cell}' on {broker_url} within {timeout:.0f} s "
+        f"(start one with: studio robot --broker {broker_url} --cell {cell})"
+    )

@@ -1,0 +1,151 @@
+"""One participant's MQTT connection: retained presence with a last will, self-healing, and a
+gate that lets only valid teachin-mqtt/1 payloads through.
+
+The studio (client) and the robot (server) need the same things of the broker:
+announce ``ONLINE`` on a retained topic and leave ``CONNECTIONBROKEN`` as the last
+will, resubscribe after every reconnect (a restarted Mosquitto forgets sessions),
+and never let a bad payload reach their logic. Both build on :class:`Link`.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import paho.mqtt.client as mqtt
+
+from studio.remote.protocol import QOS, PayloadError, decode, encode, parse_broker_url
+
+log = logging.getLogger("studio.remote")
+
+#: (kind, topic, decoded payload) -> None, called on paho's network thread.
+Handler = Callable[[str, str, dict[str, Any]], None]
+KEEPALIVE = 5  # seconds; the broker sends the last will after 1.5 x this of silence
+RECONNECT_MIN, RECONNECT_MAX = 0.2, 2.0  # seconds between reconnection attempts
+
+
+class Link:
+    """A paho client that keeps itself connected and subscribed; see the module docstring."""
+
+    def __init__(
+        self,
+        broker_url: str,
+        client_id: str,
+        presence_topic: str,
+        presence: Callable[[str], dict[str, Any]],
+        subscriptions: dict[str, str],
+        handler: Handler,
+        on_change: Callable[[bool], None] | None = None,
+    ) -> None:
+        """``presence(state)`` builds the connection payload; ``subscriptions`` maps
+        topic filters to message kinds (the schema definition a payload must match)."""
+        self.host, self.port = parse_broker_url(broker_url)
+        self.client_id = client_id
+        self._presence_topic, self._presence = presence_topic, presence
+        self._subscriptions, self._handler, self._on_change = subscriptions, handler, on_change
+        self._seq = itertools.count(1)
+        self._connected = threading.Event()
+        self._warned_unreachable = False
+        self._closing = False
+        self.dropped = 0  # payloads dropped as malformed, for tests and diagnostics
+        self._mqtt = self._make_client()
+
+    def _make_client(self) -> mqtt.Client:
+        c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id=self.client_id, clean_session=True)
+        will = encode(self._presence("CONNECTIONBROKEN"), 0)
+        c.will_set(self._presence_topic, will, qos=1, retain=True)
+        c.reconnect_delay_set(RECONNECT_MIN, RECONNECT_MAX)  # type: ignore[arg-type]
+        c.on_connect, c.on_disconnect = self._on_connect, self._on_disconnect
+        c.on_connect_fail, c.on_message = self._on_connect_fail, self._on_message
+        return c
+
+    # ----- lifecycle ------------------------------------------------------------
+    def start(self) -> None:
+        """Connect in the background; paho keeps retrying until :meth:`stop`."""
+        self._mqtt.connect_async(self.host, self.port, keepalive=KEEPALIVE)
+        self._mqtt.loop_start()
+
+    def stop(self) -> None:
+        """Leave cleanly: ``OFFLINE`` on the presence topic, then disconnect."""
+        self._closing = True
+        if self._connected.is_set():
+            info = self._mqtt.publish(
+                self._presence_topic, encode(self._presence("OFFLINE"), self.next_seq()), 1, True
+            )
+            try:
+                info.wait_for_publish(timeout=1.0)
+            except RuntimeError:
+                pass
+        self._mqtt.disconnect()
+        self._mqtt.loop_stop()
+
+    @property
+    def connected(self) -> bool:
+        return self._connected.is_set()
+
+    def wait_connected(self, timeout: float) -> bool:
+        return self._connected.wait(timeout)
+
+    def next_seq(self) -> int:
+        return next(self._seq)
+
+    def publish(self, kind: str, topic: str, body: dict[str, Any], retain: bool = False) -> None:
+        """Send one message (QoS by kind); while disconnected paho queues QoS 1 messages."""
+        self._mqtt.publish(topic, encode(body, self.next_seq()), qos=QOS[kind], retain=retain)
+
+    def publish_raw(self, topic: str, payload: bytes, qos: int = 1) -> None:
+        self._mqtt.publish(topic, payload, qos=qos)
+
+    # ----- paho callbacks (network thread) ---------------------------------------
+    def _on_connect(self, client: mqtt.Client, _u: Any, _f: Any, reason: Any, _p: Any) -> None:
+        if reason.is_failure:
+            log.warning("%s: broker %s:%d refused the connection: %s", self.client_id, self.host, self.port, reason)
+            return
+        for topic_filter, kind in self._subscriptions.items():
+            client.subscribe(topic_filter, qos=QOS[kind])
+        presence = encode(self._presence("ONLINE"), self.next_seq())
+        client.publish(self._presence_topic, presence, qos=1, retain=True)
+        self._warned_unreachable = False
+        self._connected.set()
+        log.info("%s: connected to %s:%d", self.client_id, self.host, self.port)
+        if self._on_change:
+            self._on_change(True)
+
+    def _on_disconnect(self, _c: mqtt.Client, _u: Any, _f: Any, reason: Any, _p: Any) -> None:
+        was = self._connected.is_set()
+        self._connected.clear()
+        if was and not self._closing:
+            log.warning("%s: lost the broker (%s); reconnecting", self.client_id, reason)
+        if was and self._on_change:
+            self._on_change(False)
+
+    def _on_connect_fail(self, _c: mqtt.Client, _u: Any) -> None:
+        if not self._warned_unreachable:
+            log.warning(
+                "%s: cannot reach the MQTT broker at %s:%d; retrying every %.0f s",
+                self.client_id, self.host, self.port, RECONNECT_MAX,
+            )  # fmt: skip
+            self._warned_unreachable = True
+
+    def _on_message(self, _c: mqtt.Client, _u: Any, msg: mqtt.MQTTMessage) -> None:
+        kind = self._kind_of(msg.topic)
+        if kind is None:
+            return
+        try:
+            data = decode(kind, msg.payload)
+            self._handler(kind, msg.topic, data)
+        except PayloadError as exc:
+            self.dropped += 1
+            log.warning("%s: dropped a message on %s: %s", self.client_id, msg.topic, exc)
+        except Exception:  # a handler bug must not kill paho's network thread
+            self.dropped += 1
+            log.exception("%s: failed to handle a message on %s", self.client_id, msg.topic)
+
+    def _kind_of(self, topic: str) -> str | None:
+        for topic_filter, kind in self._subscriptions.items():
+            if mqtt.topic_matches_sub(topic_filter, topic):
+                return kind
+        return None

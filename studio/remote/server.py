@@ -1,0 +1,269 @@
+"""The robot side of teachin-mqtt/1: any :class:`studio.robot.Robot` served in real time.
+
+:class:`RobotServer` owns the robot on one thread (pybullet is not thread-safe):
+paho's network thread only queues what arrives, and the loop thread drains the
+queue, advances the robot paced to the wall clock, publishes each finished
+command's single result, events, and the state stream. A command id seen
+before is answered with the stored result and never executed twice, which is
+what makes QoS 1 (at-least-once) delivery exactly-once for results.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import queue
+import threading
+import time
+import uuid
+from collections import OrderedDict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from studio.pose import Pose
+from studio.remote.link import Link
+from studio.remote.protocol import (
+    PayloadError,
+    Topics,
+    command_from,
+    objects_body,
+    result_body,
+    state_body,
+)
+from studio.robot import Command, CommandResult, Robot, RobotState
+
+log = logging.getLogger("studio.remote")
+
+LOOP_HZ = 60.0  # robot.advance and a state message per tick: the stream runs at this rate
+OBJECTS_HZ = 10.0  # twin poses and resting places (costly contact queries) this often
+RESULTS_KEPT = 5000  # finished command ids remembered for duplicate detection
+MAX_LAG = 0.25  # seconds behind the wall clock after which the loop stops catching up
+
+
+@dataclass
+class _Active:
+    command: Command
+    client: str
+
+
+class RobotServer:
+    """Serves ``robot`` on ``teachin/v1/{cell}/...``; ``twins`` are streamed with the state."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        broker_url: str,
+        cell: str,
+        twins: Sequence[str] = (),
+        *,
+        time_scale: float = 1.0,
+        loop_hz: float = LOOP_HZ,
+        scene_info: dict[str, str] | None = None,
+    ) -> None:
+        """``time_scale`` > 1 runs a *simulated* robot faster than real time (tests); a
+        real arm is 1. ``scene_info`` ({"name", "hash"}) lets studios check they agree."""
+        self.robot, self.topics, self.twins = robot, Topics(cell), tuple(twins)
+        self.time_scale, self.period = float(time_scale), 1.0 / loop_hz
+        self.session = uuid.uuid4().hex[:12]
+        self.scene_info = scene_info
+        self._inbox: queue.SimpleQueue[tuple[str, str, dict[str, Any]]] = queue.SimpleQueue()
+        self._results: OrderedDict[str, dict[str, Any]] = OrderedDict()
+        self._active: dict[str, _Active] = {}
+        self._stop_ids = itertools.count(1)
+        self._prev: RobotState | None = None
+        self._next_objects = 0.0
+        self._stopping = threading.Event()
+        self._wake = threading.Event()
+        self._thread: threading.Thread | None = None
+        t = self.topics
+        self.link = Link(
+            broker_url,
+            f"robot-{cell}-{self.session}",
+            t.of("connection"),
+            self._presence,
+            {t.of("command"): "command", t.of("query"): "query", t.studio_connections: "connection"},
+            self._arrived,
+        )
+
+    def _arrived(self, kind: str, topic: str, data: dict[str, Any]) -> None:
+        """Network thread: queue for the loop thread and wake it, so queries need not wait a tick."""
+        self._inbox.put((kind, topic, data))
+        self._wake.set()
+
+    def _presence(self, state: str) -> dict[str, Any]:
+        return {
+            "session": self.session, "role": "robot", "state": state,
+            "scene": self.scene_info, "time_scale": self.time_scale,
+        }  # fmt: skip
+
+    # ----- running ------------------------------------------------------------------
+    def start(self) -> RobotServer:
+        """Serve on a background thread (tests, notebooks); :meth:`stop` ends it."""
+        self._thread = threading.Thread(target=self.serve_forever, name="robot-server", daemon=True)
+        self._thread.start()
+        return self
+
+    def serve_forever(self) -> None:
+        """Run the loop on this thread until :meth:`stop` (the CLI's main thread)."""
+        self.link.start()
+        deadline = time.monotonic()
+        try:
+            while not self._stopping.is_set():
+                self.tick()
+                deadline += self.period
+                lag = time.monotonic() - deadline
+                if lag > MAX_LAG:  # e.g. the process was paused: do not race to catch up
+                    deadline = time.monotonic()
+                else:
+                    self._idle_until(deadline)
+        finally:
+            self.link.stop()
+
+    def _idle_until(self, deadline: float) -> None:
+        """Wait for the next tick, answering arrivals at once (commands start, queries reply)."""
+        while not self._stopping.is_set() and (left := deadline - time.monotonic()) > 0:
+            if self._wake.wait(left):
+                self._wake.clear()
+                self._drain_inbox()
+                self._collect_results()
+
+    def stop(self) -> None:
+        self._stopping.set()
+        self._wake.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=5)
+
+    def tick(self) -> None:
+        """One loop step: handle arrivals, advance the robot, publish what changed."""
+        self._drain_inbox()
+        try:
+            self.robot.advance(self.period * self.time_scale)
+        except Exception as exc:  # a faulting robot is reported, not fatal to the server
+            log.exception("robot %s: advance failed", self.topics.cell)
+            self._event("faulted", None, None, f"the robot faulted: {exc}")
+        self._collect_results()
+        state = self.robot.state()
+        self._held_events(state)
+        now = time.monotonic()
+        with_objects = now >= self._next_objects
+        if with_objects:
+            self._next_objects = now + 1.0 / OBJECTS_HZ
+        body = self._state_body(state, with_objects)
+        self.link.publish("state", self.topics.of("state"), {"session": self.session, **body})
+
+    # ----- arrivals -------------------------------------------------------------------
+    def _drain_inbox(self) -> None:
+        while True:
+            try:
+                kind, _topic, data = self._inbox.get_nowait()
+            except queue.Empty:
+                return
+            if kind == "command":
+                self._on_command(data)
+            elif kind == "query":
+                self._on_query(data)
+            else:
+                self._on_studio_presence(data)
+
+    def _on_command(self, data: dict[str, Any]) -> None:
+        wire_id = data["id"]
+        if wire_id in self._results:  # a duplicate: the same answer again, nothing re-run
+            self.link.publish("result", self.topics.of("result"), self._results[wire_id])
+            return
+        if wire_id in self._active:
+            return  # already running; its one result follows
+        try:
+            command = command_from(data)
+        except PayloadError as exc:
+            log.warning("robot %s: rejected command %s: %s", self.topics.cell, wire_id, exc)
+            self._finish(wire_id, CommandResult(wire_id, "error", f"rejected: {exc}"))
+            return
+        self._active[wire_id] = _Active(command, data["client"])
+        try:
+            self.robot.submit(command)
+        except Exception as exc:
+            log.exception("robot %s: command %s failed", self.topics.cell, wire_id)
+            self._finish(wire_id, CommandResult(wire_id, "error", f"the robot failed: {exc}"))
+
+    def _on_query(self, data: dict[str, Any]) -> None:
+        answer: dict[str, Any] = {"session": self.session, "id": data["id"], "ok": True, "message": ""}
+        try:
+            if data["kind"] == "reachable":
+                answer["reachable"] = bool(self.robot.reachable(Pose.from_json(data.get("pose"))))
+            else:
+                self.robot.reset()
+                self._collect_results()
+        except Exception as exc:  # bad pose or a failing robot: answered, never fatal
+            answer.update(ok=False, message=f"{data['kind']} failed: {exc}"[:2000])
+        self.link.publish("answer", self.topics.of("answer"), answer)
+
+    def _on_studio_presence(self, data: dict[str, Any]) -> None:
+        """A studio gone mid-motion: stop the motions it commanded (a dead-man's switch)."""
+        if data.get("role") != "studio" or data["state"] == "ONLINE":
+            return
+        gone = data["session"]
+        if any(a.client == gone and a.command.kind != "stop" for a in self._active.values()):
+            log.warning("robot %s: studio %s is gone; stopping its motion", self.topics.cell, gone)
+            stop = Command("stop", id=f"{self.session}:stop-{next(self._stop_ids)}")
+            self._active[stop.id] = _Active(stop, self.session)
+            self.robot.submit(stop)
+
+    # ----- departures -------------------------------------------------------------------
+    def _collect_results(self) -> None:
+        for wire_id in list(self._active):
+            res = self.robot.result(wire_id)
+            if res is not None:
+                self._finish(wire_id, res)
+
+    def _finish(self, wire_id: str, res: CommandResult) -> None:
+        active = self._active.pop(wire_id, None)
+        state = self._state_body(self.robot.state(), with_objects=True)
+        body = result_body(CommandResult(wire_id, res.status, res.message, res.held), self.session, state)
+        self._results[wire_id] = body
+        while len(self._results) > RESULTS_KEPT:
+            self._results.popitem(last=False)
+        self.link.publish("result", self.topics.of("result"), body)
+        kind = active.command.kind if active else None
+        event = _event_for_result(kind, res.status)
+        if event:
+            self._event(event, wire_id, res.held, res.message)
+
+    def _held_events(self, state: RobotState) -> None:
+        """grasped: the held object appears; dropped: it vanishes with the gripper still closed."""
+        prev, self._prev = self._prev, state
+        if prev is None or prev.held == state.held:
+            return
+        running = next(iter(self._active), None)
+        if state.held is not None:
+            self._event("grasped", running, state.held, f"holding the {state.held}")
+        elif state.gripper_closed:
+            self._event("dropped", running, prev.held, f"lost the {prev.held}")
+
+    def _event(self, kind: str, command: str | None, obj: str | None, message: str) -> None:
+        body = {
+            "session": self.session, "kind": kind, "command": command, "object": obj,
+            "message": message[:2000], "time": round(float(self.robot.state().time), 6),
+        }  # fmt: skip
+        self.link.publish("event", self.topics.of("event"), body)
+
+    def _state_body(self, state: RobotState, with_objects: bool) -> dict[str, Any]:
+        objects = self._objects() if with_objects else None
+        return state_body(state, list(self._active), objects)
+
+    def _objects(self) -> dict[str, Any]:
+        poses, resting = {}, {}
+        for twin in self.twins:
+            try:
+                poses[twin] = self.robot.object_pose(twin)
+                resting[twin] = self.robot.resting_in(twin)
+            except Exception:  # a twin the robot cannot see right now is left out
+                log.debug("robot %s: no pose for %s", self.topics.cell, twin, exc_info=True)
+        return objects_body(poses, resting)
+
+
+def _event_for_result(kind: str | None, status: str) -> str | None:
+    """Which event a finished command is (drops come from the held object vanishing)."""
+    if status in ("ok", "contact") and kind in ("move", "move_joints"):
+        return "arrived"
+    return {"unreachable": "unreachable", "error": "faulted", "stopped": "stopped"}.get(status)
