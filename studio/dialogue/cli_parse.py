@@ -1,0 +1,125 @@
+"""``studio parse``: how one utterance (or a corpus of them) is understood, as JSON frames.
+
+For evaluating the language understanding on its own, without a session:
+``studio parse "put the red cube in the box"`` prints one frame;
+``studio parse --batch corpus.jsonl`` reads ``{"text": ..., "scene": ...}`` lines and writes
+one frame a line, in order, building each scene's language model once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import Any, TextIO
+
+from studio.dialogue.language import PERSON, LanguageModel, Reference, Understanding
+from studio.grasp import default_grasp, lifted
+from studio.scene import SceneError, load_scene
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("text", nargs="?", help="the utterance to understand")
+    parser.add_argument("--scene", help="scene file (default: the work bench)")
+    parser.add_argument("--batch", metavar="FILE.jsonl", help='read {"text", "scene"} lines, write one frame a line')
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.batch:
+        return _run_batch(Path(args.batch), args.scene, sys.stdout)
+    if args.text is None:
+        print("studio parse: give an utterance, or --batch FILE.jsonl", file=sys.stderr)
+        return 2
+    try:
+        model = LanguageModel(load_scene(args.scene))
+    except SceneError as exc:
+        print(f"studio parse: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(frame(model.understand(args.text), model)))
+    return 0
+
+
+def frame(u: Understanding, model: LanguageModel) -> dict[str, Any]:
+    """The JSON frame of an understanding: best candidates as params, all candidates, deixis."""
+    obj = best(u.object)
+    poses = _poses(u, model, obj)
+    return {
+        "intent": u.intent,
+        "params": {
+            "object": obj,
+            "destination": best(u.destination),
+            "release": u.release,
+            "force": u.force,
+            **poses,
+        },
+        "candidates": {
+            "object": list(u.object.candidates) if u.object else [],
+            "destination": list(u.destination.candidates) if u.destination else [],
+        },
+        "deixis": {"object": bool(u.object and u.object.deictic), "destination": bool(u.destination and u.destination.deictic)},
+    }
+
+
+def best(ref: Reference | None) -> str | None:
+    """The candidate to report: none for a bare deictic, an ambiguous or an ungroundable reference."""
+    return ref.best if ref is not None else None
+
+
+def _poses(u: Understanding, model: LanguageModel, obj: str | None) -> dict[str, Any]:
+    """Pregrasp/Grasp from a named approach, Postgrasp from a lift, for the best object."""
+    out: dict[str, Any] = {"pregrasp": None, "grasp": None, "postgrasp": None}
+    if obj is None or obj == PERSON or not (u.approach or u.lift is not None):
+        return out
+    base = model.scene.robot_base.position
+    grasp = default_grasp(model.scene.twin(obj), u.approach or "above", (base[0], base[1]))
+    if u.approach:
+        out["pregrasp"], out["grasp"] = grasp.pregrasp.to_json(), grasp.grasp.to_json()
+    if u.lift is not None:
+        out["postgrasp"] = lifted(grasp.grasp, u.lift).to_json()
+    return out
+
+
+def _run_batch(path: Path, default_scene: str | None, out: TextIO) -> int:
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        print(f"studio parse: cannot read {path}: {exc}", file=sys.stderr)
+        return 2
+    try:
+        for item in parse_batch(_records(lines, path, default_scene)):
+            out.write(json.dumps(item) + "\n")
+    except (SceneError, ValueError) as exc:
+        print(f"studio parse: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def parse_batch(records: Iterable[tuple[str, str | None]]) -> Iterator[dict[str, Any]]:
+    """Frames for ``(text, scene path)`` pairs, each scene's model built once."""
+    models: dict[str | None, LanguageModel] = {}
+    for text, scene in records:
+        if scene not in models:
+            models[scene] = LanguageModel(load_scene(scene))
+        model = models[scene]
+        yield frame(model.understand(text), model)
+
+
+def _records(lines: list[str], path: Path, default_scene: str | None) -> list[tuple[str, str | None]]:
+    """Validate every line first, so a bad line fails before any output."""
+    records = []
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            item = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{path}:{n}: not valid JSON ({exc.msg})") from None
+        if not isinstance(item, dict) or not isinstance(item.get("text"), str):
+            raise ValueError(f'{path}:{n}: each line must be an object with a "text" string')
+        scene = item.get("scene", default_scene)
+        if scene is not None and not isinstance(scene, str):
+            raise ValueError(f'{path}:{n}: "scene" must be a path string')
+        records.append((item["text"], scene))
+    return records

@@ -1,0 +1,264 @@
+"""Grounding a described thing ("the small cube left of the mug") in a scene's twins.
+
+A :class:`Description` is what a noun phrase says; :class:`Grounder` turns it into twin
+ids ranked best first. Categorical words (the noun, colour, shape) filter hard, and
+are relaxed only when nothing at all fits ("the purple cube" with no purple cube still
+means a cube). Relative words (size, position, relations, ordinals) rank softly, so a
+rejected best candidate leaves the next one for Confirm. It never guesses: when the
+best candidates fit equally well the grounding is ``ambiguous`` and lists them all.
+
+Spatial words take the PERSON's view, who faces the robot from ``scene.person_position``:
+their left is left, "in front of" is nearer them, "the second from the left" counts from
+their left. "You" is the robot's base, "me" the person.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from studio.dialogue import lexicon as lx
+from studio.dialogue.vocabulary import Vocabulary
+from studio.scene import Scene, Twin
+
+Vec3 = tuple[float, float, float]
+#: Two positions closer than this (metres) along the measured direction are a tie.
+SPATIAL_MARGIN = 0.03
+#: Sizes within this ratio of the extreme are a tie ("the small cube" of two equal cubes).
+SIZE_TIE = 0.85
+#: Score kept by a candidate that fits the words but is not the best by position or size.
+RUNNER_UP = 0.6
+#: Score kept by a candidate when a categorical word fitted nothing and was relaxed.
+RELAXED = 0.5
+TIE = 0.02
+
+
+@dataclass(frozen=True)
+class Description:
+    """What one noun phrase says about the thing it means."""
+
+    text: str = ""
+    nouns: tuple[tuple[str, float], ...] = ()  # (twin id, fit) for the head noun; empty: none said
+    colours: tuple[str, ...] = ()
+    sizes: tuple[str, ...] = ()
+    shapes: tuple[str, ...] = ()
+    extreme: str | None = None  # "left", "right", "middle", "near_person", ...
+    ordinal: int | None = None  # 1-based from the person's left; -1 the last
+    relation: str | None = None  # "left_of", "near", "in", ...
+    landmark: Description | str | None = field(default=None)  # a Description, "person" or "robot"
+    other: bool = False  # "the other one"
+
+    @property
+    def says_anything(self) -> bool:
+        """Whether grounding can do anything with it (a bare "the one" says nothing)."""
+        return bool(self.nouns or self.colours or self.sizes or self.shapes or self.extreme or self.ordinal
+                    or self.relation)
+
+
+@dataclass(frozen=True)
+class Grounding:
+    candidates: tuple[str, ...] = ()
+    scores: tuple[float, ...] = ()
+    ambiguous: bool = False
+
+
+class Grounder:
+    """Per-scene geometry and word facts, precomputed so a grounding costs microseconds."""
+
+    def __init__(self, scene: Scene, vocabulary: Vocabulary) -> None:
+        self.scene = scene
+        self.vocabulary = vocabulary
+        self.twins: dict[str, Twin] = {t.id: t for t in scene.twins}
+        self.order = {t.id: k for k, t in enumerate(scene.twins)}
+        self.pools = {
+            "object": tuple(t.id for t in scene.twins if t.graspable),
+            "destination": tuple(t.id for t in scene.twins if t.is_destination),
+            "any": tuple(t.id for t in scene.twins),
+        }
+        self.person = tuple(float(v) for v in scene.person_position)
+        self.base = tuple(float(v) for v in scene.robot_base.position)
+        fx, fy = self.base[0] - self.person[0], self.base[1] - self.person[1]
+        norm = math.hypot(fx, fy) or 1.0
+        self.person_left = (-fy / norm, fx / norm)  # z-up: left = up x facing
+        self.person_front = (-fx / norm, -fy / norm)  # towards the person
+        m = scene.robot_base.matrix()
+        self.robot_left = (float(m[0, 1]), float(m[1, 1]))
+
+    # ----------------------------------------------------------------- public
+    def ground(self, desc: Description, role: str, positions: Mapping[str, Vec3] | None = None) -> Grounding:
+        """Rank the twins of ``role`` ("object", "destination", "any") that fit ``desc``."""
+        pos = positions or {}
+        scores = self._categorical(desc, role)
+        if not scores:
+            return Grounding()
+        for word in desc.sizes:
+            scores = self._by_size(scores, word)
+        if desc.extreme or desc.ordinal:
+            scores = self._by_position(scores, desc, pos)
+        if desc.relation:
+            scores = self._by_relation(scores, desc, pos)
+        return self._rank(scores)
+
+    def position(self, twin_id: str, positions: Mapping[str, Vec3]) -> Vec3:
+        p = positions.get(twin_id)
+        return tuple(p) if p is not None else self.twins[twin_id].position  # type: ignore[return-value]
+
+    # ------------------------------------------------------------ categorical
+    def _categorical(self, desc: Description, role: str) -> dict[str, float]:
+        pool = self.pools[role]
+        scores: dict[str, float] = {i: 1.0 for i in pool}
+        if desc.nouns:
+            fits = {i: s for i, s in desc.nouns if i in scores}
+            if not fits and role == "destination":  # "put it on the blue cube": stacking
+                fits = {i: s * RELAXED for i, s in desc.nouns}
+            if not fits:
+                return {}
+            top = max(fits.values())
+            scores = {i: s / top * min(1.0, top) for i, s in fits.items() if s >= top - 1e-9}
+        for colour in desc.colours:
+            word = lx.COLOUR_ALIASES.get(colour, colour)
+            scores = _keep_fitting(scores, lambda i, w=word: w in self.vocabulary.colours[i])
+        for shape in desc.shapes:
+            fit = lx.SHAPES.get(shape, {})
+            best = max((fit.get(self.twins[i].shape, 0.0) for i in scores), default=0.0)
+            scores = _keep_fitting(scores, lambda i, f=fit, b=best: b > 0 and f.get(self.twins[i].shape, 0.0) >= b)
+        return scores
+
+    # --------------------------------------------------------------- relative
+    def _by_size(self, scores: dict[str, float], word: str) -> dict[str, float]:
+        measure, want = lx.SIZES[word]
+        values = {i: _measure(self.twins[i], measure) for i in scores}
+        extreme = (min if want == "min" else max)(values.values())
+        def fits(i: str) -> bool:
+            v = values[i]
+            return (extreme / v if want == "min" else v / extreme) >= SIZE_TIE if v > 0 and extreme > 0 else True
+        return _soft(scores, fits)
+
+    def _by_position(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3]) -> dict[str, float]:
+        if desc.ordinal:
+            key = self._left if desc.extreme != "right" else (lambda p: -self._left(p))
+            return self._nth(scores, desc.ordinal, key, pos)
+        kind = desc.extreme or ""
+        if kind == "middle":
+            return self._middle(scores, pos)
+        key = self._extreme_key(kind)
+        if key is None:
+            return scores
+        values = {i: key(self.position(i, pos)) for i in scores}
+        best = max(values.values())
+        return _soft(scores, lambda i: values[i] >= best - SPATIAL_MARGIN)
+
+    def _extreme_key(self, kind: str):  # noqa: ANN202 - a small position -> number function
+        """A number that is largest for the twin the extreme word means."""
+        return {
+            "left": self._left,
+            "right": lambda p: -self._left(p),
+            "robot_left": lambda p: _dot2(p, self.robot_left),
+            "robot_right": lambda p: -_dot2(p, self.robot_left),
+            "near_person": lambda p: -_dist(p, self.person),
+            "far_person": lambda p: _dist(p, self.person),
+            "near_robot": lambda p: -_dist(p, self.base),
+            "far_robot": lambda p: _dist(p, self.base),
+        }.get(kind)
+
+    def _left(self, p: Vec3) -> float:
+        """How far to the person's left a point is."""
+        return (p[0] - self.person[0]) * self.person_left[0] + (p[1] - self.person[1]) * self.person_left[1]
+
+    def _nth(self, scores: dict[str, float], n: int, key, pos: Mapping[str, Vec3]) -> dict[str, float]:  # noqa: ANN001
+        ranked = sorted(scores, key=lambda i: -key(self.position(i, pos)))
+        if n > len(ranked):
+            return {}
+        target = key(self.position(ranked[n - 1 if n > 0 else -1], pos))
+        return _soft(scores, lambda i: abs(key(self.position(i, pos)) - target) < SPATIAL_MARGIN, floor=0.3)
+
+    def _middle(self, scores: dict[str, float], pos: Mapping[str, Vec3]) -> dict[str, float]:
+        ranked = sorted(scores, key=lambda i: -self._left(self.position(i, pos)))
+        k = len(ranked)
+        middle = set(ranked[(k - 1) // 2 : k // 2 + 1])
+        return _soft(scores, lambda i: i in middle)
+
+    def _by_relation(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3]) -> dict[str, float]:
+        anchors, anchor_ids = self._anchors(desc.landmark, pos)
+        if not anchors:
+            return scores
+        fitting = {i: s for i, s in scores.items() if i not in anchor_ids
+                   and self._satisfies(desc.relation or "", self.position(i, pos), anchors, anchor_ids, i)}
+        if not fitting:
+            return scores if desc.relation in ("near", "far") else {i: s * RELAXED for i, s in scores.items()}
+        dist = {i: min(_dist(self.position(i, pos), a) for a in anchors) for i in fitting}
+        sign = -1.0 if desc.relation == "far" else 1.0
+        best = min(sign * d for d in dist.values())
+        return _soft(fitting, lambda i: sign * dist[i] <= best + SPATIAL_MARGIN)
+
+    def _anchors(self, landmark: Description | str | None, pos: Mapping[str, Vec3]) -> tuple[list[Vec3], set[str]]:
+        if landmark == "person":
+            return [self.person], set()
+        if landmark == "robot":
+            return [self.base], set()
+        if not isinstance(landmark, Description):
+            return [], set()
+        g = self.ground(landmark, "any", pos)
+        tied = [c for c, s in zip(g.candidates, g.scores, strict=True) if s >= g.scores[0] - TIE] if g.candidates else []
+        return [self.position(c, pos) for c in tied], set(tied)
+
+    def _satisfies(self, relation: str, p: Vec3, anchors: list[Vec3], anchor_ids: set[str], twin_id: str) -> bool:
+        if relation in ("near", "far"):
+            return True
+        if relation == "in":
+            return any(self._inside(p, a) for a in anchor_ids)
+        for a in anchors:
+            d = {
+                "left_of": self._left(p) - self._left(a),
+                "right_of": self._left(a) - self._left(p),
+                "in_front_of": _dot2((p[0] - a[0], p[1] - a[1], 0.0), self.person_front),
+                "behind": -_dot2((p[0] - a[0], p[1] - a[1], 0.0), self.person_front),
+            }.get(relation, 0.0)
+            if d > SPATIAL_MARGIN / 2:
+                return True
+        return False
+
+    def _inside(self, p: Vec3, holder_id: str) -> bool:
+        """Whether a point lies over a twin's footprint (the cube *in the tray*, *on the plate*)."""
+        h = self.twins[holder_id]
+        yaw = math.radians(h.yaw)
+        dx, dy = p[0] - h.position[0], p[1] - h.position[1]
+        lx_, ly_ = dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw)
+        return abs(lx_) <= h.size[0] / 2 + 0.01 and abs(ly_) <= h.size[1] / 2 + 0.01
+
+    def _rank(self, scores: dict[str, float]) -> Grounding:
+        if not scores:
+            return Grounding()
+        ranked = sorted(scores.items(), key=lambda kv: (-kv[1], self.order[kv[0]]))
+        best = ranked[0][1]
+        tied = sum(1 for _, s in ranked if s >= best - TIE)
+        return Grounding(tuple(i for i, _ in ranked), tuple(round(min(1.0, s), 4) for _, s in ranked), tied > 1)
+
+
+def _keep_fitting(scores: dict[str, float], fits) -> dict[str, float]:  # noqa: ANN001
+    """Hard filter, relaxed (everything kept at a lower score) when nothing fits."""
+    kept = {i: s for i, s in scores.items() if fits(i)}
+    return kept if kept else {i: s * RELAXED for i, s in scores.items()}
+
+
+def _soft(scores: dict[str, float], fits, floor: float = RUNNER_UP) -> dict[str, float]:  # noqa: ANN001
+    """Soft filter: what fits keeps its score, the rest is kept as a runner-up."""
+    return {i: s if fits(i) else s * floor for i, s in scores.items()}
+
+
+def _measure(twin: Twin, measure: str) -> float:
+    x, y, z = twin.size
+    if measure == "height":
+        return z
+    if measure == "length":
+        return max(x, y, z)
+    return x * y * z
+
+
+def _dist(a: Vec3, b: Vec3) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def _dot2(p: Vec3, axis: tuple[float, float]) -> float:
+    return p[0] * axis[0] + p[1] * axis[1]

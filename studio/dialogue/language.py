@@ -1,0 +1,245 @@
+"""Offline understanding of one utterance: intent, Object, Destination and the manner slots.
+
+The paper used a cloud NLU with an intent per rule; we read English with a small
+grammar whose nouns, colours and roles come from the scene (see
+:mod:`studio.dialogue.vocabulary`), so any work cell works without training. One
+utterance gives one :class:`Understanding`; fusing it with pointing gestures over time
+is the dialogue manager's job, helped by :func:`combine` for one reference and one ray.
+
+Order of reading (each step removes what it understood): typo repair -> pose labels
+("this is the pregrasp") -> fillers ("robot, could you please") -> whole-utterance
+commands (stop, undo, status, yes, no, go...) -> a leading yes/no -> Force, lift,
+approach, Release -> noun phrases and their roles -> grounding.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from itertools import chain
+
+from studio.dialogue import lexicon as lx
+from studio.dialogue.grounding import Description, Grounder
+from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader
+from studio.dialogue.slots import (
+    take_approach,
+    take_measures,
+    take_pose_label,
+    take_release_and_softness,
+)
+from studio.dialogue.tokens import match_at, remove_phrases, tokenize
+from studio.dialogue.vocabulary import Vocabulary
+from studio.scene import Scene
+
+INTENTS = ("teach", "confirm", "reject", "execute", "stop", "undo", "reset", "status", "help", "unknown")
+#: The reserved Destination id of a hand-over ("give it to me").
+PERSON = "person"
+_PUNCT = frozenset(",.;!?")
+_JOINERS = frozenset({",", "and", ".", ";", "!"})
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A noun phrase (or deictic word) for the Object or the Destination, grounded in the scene.
+
+    A bare deictic ("this", "there") has no candidates until fused with pointing
+    (:func:`combine`); "this cube" has both. ``ambiguous`` means the dialogue must ask or
+    confirm: several candidates fit equally well.
+    """
+
+    text: str
+    deictic: bool
+    candidates: tuple[str, ...]
+    scores: tuple[float, ...]
+    ambiguous: bool
+    role: str = "object"  # "object" | "destination"
+    anaphoric: bool = False  # "it"/"them": without a gesture, the object already taught
+    description: Description | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def best(self) -> str | None:
+        """The candidate to take without asking, or None (pointing needed, ambiguous, ungroundable)."""
+        return self.candidates[0] if self.candidates and not self.ambiguous else None
+
+    @property
+    def bare(self) -> bool:
+        return self.deictic and (self.description is None or not self.description.says_anything)
+
+
+@dataclass(frozen=True)
+class Understanding:
+    intent: str
+    object: Reference | None = None
+    destination: Reference | None = None
+    release: str | None = None  # "drop" | "place"
+    force: float | None = None  # newtons
+    lift: float | None = None  # Postgrasp height above the grasp, metres
+    approach: str | None = None  # "above" | "side"
+    pose_label: str | None = None  # the guided arm's pose is the "pregrasp" | "grasp" | "postgrasp" | "destination"
+    text: str = ""
+    rejected: Reference | None = None  # "not the red one": what the person excluded
+    execute: bool = False  # "... and go": also asks to run once taught
+
+
+class LanguageModel:
+    """Understands utterances about one scene; built once per scene (the vocabulary is precomputed)."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.vocabulary = Vocabulary(scene)
+        self.grounder = Grounder(scene, self.vocabulary)
+        self.reader = NounPhraseReader(self.vocabulary)
+        self.roles = RoleReader(self.reader, self._guess_role)
+        self._keep = frozenset(chain.from_iterable(self.vocabulary.nouns))
+        self._commands = _command_table()
+
+    def understand(self, text: str, positions: Mapping[str, Sequence[float]] | None = None) -> Understanding:
+        """The understanding of one utterance; ``positions`` are the twins' current positions."""
+        try:
+            tokens = self.vocabulary.repair(tokenize(text))
+            return self._understand(tokens, text if isinstance(text, str) else "", positions)
+        except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):  # never let a turn die
+            return Understanding("unknown", text=text if isinstance(text, str) else "")
+
+    # ----------------------------------------------------------------- steps
+    def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
+        label, tokens = take_pose_label(tokens)
+        core = remove_phrases(tokens, lx.FILLERS, self._keep)
+        words = tuple(t for t in core if t not in _PUNCT)
+        if not label:
+            covered = self._covering(words) or self._covering(tuple(t for t in tokens if t not in _PUNCT))
+            if covered:
+                return Understanding(covered, text=text)
+        polarity, rest = _polarity(core)
+        if polarity and self._covering(tuple(t for t in rest if t not in _PUNCT)) == "stop":
+            return Understanding("stop", text=text)
+        execute, rest = self._execute_edges(rest)
+        approach, rest = take_approach(rest)
+        force, lift, rest = take_measures(rest)
+        has_place = any(match_at(rest, i, lx.DEST_PREPS) or match_at(rest, i, lx.PLACE_DEIXIS) for i in range(len(rest)))
+        release, soft_force, rest = take_release_and_softness(rest, has_place)
+        force = force if force is not None else soft_force
+        roles = self.roles.roles(rest, confirming=polarity == "confirm")
+        obj = self._reference(roles.object, "object", positions)
+        dest = _person(roles.person) if roles.person else self._reference(roles.destination, "destination", positions)
+        rejected = self._reference(roles.rejected, "object", positions) if roles.rejected else None
+        slots = (obj, dest, release, force, lift, approach, label)
+        intent = polarity or ("reject" if roles.other and obj is None else None)
+        if intent is None:
+            if any(s is not None for s in slots) or roles.verbs:
+                intent = "reject" if roles.other else "teach"
+            elif execute:
+                intent = "execute"
+            else:
+                intent = self._leading_command(words) or "unknown"
+        return Understanding(intent, obj, dest, release, force, lift, approach, label, text, rejected,
+                             execute and intent != "execute")
+
+    def _covering(self, words: tuple[str, ...]) -> str | None:
+        """The intent of a phrase that is the whole utterance (possibly repeated: "stop stop")."""
+        if not words:
+            return None
+        if words in self._commands:
+            return self._commands[words]
+        for n in range(1, len(words) // 2 + 1):
+            if len(words) % n == 0 and words[:n] * (len(words) // n) == words and words[:n] in self._commands:
+                return self._commands[words[:n]]
+        return None
+
+    def _leading_command(self, words: tuple[str, ...]) -> str | None:
+        for n in range(len(words), 0, -1):
+            intent = self._commands.get(words[:n])
+            if intent and intent not in ("confirm",):
+                return intent
+        return None
+
+    def _execute_edges(self, rest: list[str]) -> tuple[bool, list[str]]:
+        """'go ahead and put it in the box', 'put it in the box and go'."""
+        words = [t for t in rest]
+        while words and words[0] in _PUNCT:
+            words.pop(0)
+        lead = match_at(words, 0, lx.COMMANDS["execute"])
+        if lead and (len(words) == len(lead) or words[len(lead)] in _JOINERS):
+            return True, words[len(lead) :]
+        while words and words[-1] in _PUNCT:
+            words.pop()
+        for n in range(min(5, len(words) - 1), 0, -1):
+            tail = tuple(words[-n:])
+            if tail in lx.COMMANDS["execute"] and words[-n - 1] in _JOINERS:
+                return True, words[: -n - 1]
+        return False, rest
+
+    def _reference(self, phrase: Phrase | None, role: str, positions: Mapping | None) -> Reference | None:
+        if phrase is None:
+            return None
+        desc = phrase.description
+        if phrase.bare:
+            return Reference(phrase.text, True, (), (), False, role, anaphoric=phrase.pronoun, description=desc)
+        spatial_only = not (desc.nouns or desc.colours or desc.sizes or desc.shapes)
+        if phrase.unknown_head or (role == "destination" and spatial_only):
+            return Reference(phrase.text, phrase.deictic, (), (), False, role, description=desc)
+        g = self.grounder.ground(desc, role, positions)
+        return Reference(phrase.text, phrase.deictic, g.candidates, g.scores, g.ambiguous, role, description=desc)
+
+    def _guess_role(self, phrase: Phrase) -> str:
+        """A phrase with no verb or preposition before it: an Object if it can be one."""
+        if phrase.unknown_head:
+            return "object"
+        if self.grounder.ground(phrase.description, "object").candidates:
+            return "object"
+        return "destination" if self.grounder.ground(phrase.description, "destination").candidates else "object"
+
+
+def combine(reference: Reference, pointed: Sequence[tuple[str, float]], model: LanguageModel) -> tuple[str, ...]:
+    """Fuse a reference with a pointing gesture's ranked candidates ``(id, score)``.
+
+    Language and pointing disambiguate each other: the candidates both allow, ranked by
+    the product of their scores ("the cube" + a ray between the red cube and the red ball
+    -> the cube). A bare deictic takes the pointing ranking (restricted to what can play
+    its role); words that ground nothing defer to the gesture; words that contradict the
+    gesture win (the dialogue then confirms), since a name is more specific than a ray.
+    """
+    pool = set(model.grounder.pools.get(reference.role, model.grounder.pools["any"]))
+    gesture = [(i, float(s)) for i, s in pointed if i in pool]
+    if not reference.candidates:
+        return tuple(i for i, _ in gesture)  # the resolver's ranking (surfaces after objects)
+    words = dict(zip(reference.candidates, reference.scores, strict=False))
+    both = [(i, words[i] * (0.5 + 0.5 * s)) for i, s in gesture if i in words]
+    if both:
+        return tuple(i for i, _ in sorted(both, key=lambda p: -p[1]))
+    return reference.candidates
+
+
+def _person(words: str) -> Reference:
+    return Reference(words, False, (PERSON,), (1.0,), False, "destination")
+
+
+def _polarity(core: list[str]) -> tuple[str | None, list[str]]:
+    """A leading yes or no (and what follows it); weak yes-words before more words are dropped."""
+    i = 0
+    while i < len(core) and core[i] in _PUNCT:
+        i += 1
+    if i >= len(core):
+        return None, core
+    after = lambda p: core[i + len(p) :]  # noqa: E731
+    found = match_at(core, i, lx.CONFIRM)
+    if found and not (found == ("right",) and i + 1 < len(core) and core[i + 1] not in _PUNCT):
+        return "confirm", after(found)
+    found = match_at(core, i, lx.REJECT)
+    if found:
+        return "reject", after(found)
+    if core[i] in lx.NEGATIONS:
+        return "reject", core[i:]
+    found = match_at(core, i, lx.WEAK_CONFIRM)
+    if found:
+        return None, after(found)
+    return None, core
+
+
+def _command_table() -> dict[tuple[str, ...], str]:
+    table: dict[tuple[str, ...], str] = {}
+    for intent, options in (*lx.COMMANDS.items(), ("confirm", lx.CONFIRM), ("confirm", lx.WEAK_CONFIRM),
+                            ("reject", lx.REJECT)):
+        for p in options:
+            table.setdefault(p, intent)
+    return table

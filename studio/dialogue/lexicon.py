@@ -1,0 +1,302 @@
+"""The scene-independent English of teaching a pick-and-place: function words, verbs, intents.
+
+Everything that names a *thing* comes from the scene (see :mod:`studio.dialogue.vocabulary`);
+this module holds only the words that mean the same in every work cell: how people
+ask, confirm, correct, point ("this", "there"), and say how hard to grip or how to
+release. Phrases are tuples of tokens as :func:`studio.dialogue.tokens.tokenize` produces
+them (contractions already expanded: "that's" -> "that is").
+"""
+
+from __future__ import annotations
+
+Phrase = tuple[str, ...]
+
+
+def phrases(*texts: str) -> tuple[Phrase, ...]:
+    """Write phrase lists as plain strings; longest first so that matching is greedy."""
+    return tuple(sorted((tuple(t.split()) for t in texts), key=len, reverse=True))
+
+
+#: Said to be polite or to buy time; dropped before anything else is read.
+FILLERS = phrases(
+    "please", "pls", "plz", "kindly", "um", "umm", "uh", "uhh", "er", "erm", "hmm", "hm", "uhm", "ah", "oh",
+    "hey", "hi", "hello", "robot", "dear robot", "thanks", "thank you", "cheers", "just", "maybe", "now", "then",
+    "so", "well", "actually", "basically", "alright", "all right", "could you", "can you", "would you",
+    "will you", "would you mind", "could you please", "can you please", "i want you to", "i would like you to",
+    "i need you to", "i d like you to", "i would like to", "be so kind and", "be so kind as to", "go and",
+    "try to", "for me", "quickly", "for me please", "if you can", "if you could",
+    "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "and then", "ok so",
+    "okay so", "right away", "real quick", "mate", "buddy", "now then", "i think", "i guess", "again",
+)
+
+#: Opening words that answer a Confirm with yes. "right" only counts when alone or first.
+CONFIRM = phrases(
+    "yes", "yeah", "yea", "yep", "yup", "ya", "yes please", "correct", "exactly", "affirmative", "indeed",
+    "absolutely", "definitely", "that is it", "that is right", "that is correct", "that is the one",
+    "this is it", "this is the one", "that one is right", "that is fine", "uh huh", "right", "precisely",
+    "you got it", "spot on", "that is good", "that is perfect", "bingo", "true", "of course", "certainly",
+)
+#: Weak yes-words: a confirmation only when nothing else is said ("ok, put it in the box" teaches).
+WEAK_CONFIRM = phrases("ok", "okay", "sure", "fine", "good", "great", "perfect", "nice", "cool", "alright",
+                       "all right", "looks good", "sounds good", "good job", "well done", "that works")
+
+#: Opening words (or whole answers) that reject the candidate shown.
+REJECT = phrases(
+    "no", "nope", "nah", "wrong", "wrong one", "not that one", "not this one", "not that", "not this",
+    "incorrect", "that is wrong", "that is not it", "that is not right", "that is not the one",
+    "not the right one", "negative", "no way", "not quite", "the other one", "other one", "that is incorrect",
+    "not it", "no no", "wrong object", "wrong one", "that is the wrong one", "not correct",
+)
+
+#: Whole-utterance commands: intent -> phrases. A phrase counts when it covers the utterance
+#: (up to fillers) or leads it with nothing teachable after it.
+COMMANDS: dict[str, tuple[Phrase, ...]] = {
+    "stop": phrases(
+        "stop", "halt", "freeze", "abort", "pause", "hold on", "wait", "stop it", "stop now", "stop moving",
+        "emergency stop", "do not move", "stay", "stop stop", "cancel", "hold it right there", "whoa",
+        "stop right there", "stop the robot", "stop the task",
+    ),
+    "reset": phrases(
+        "reset", "start over", "start again", "restart", "begin again", "from scratch", "start from scratch",
+        "forget everything", "clear everything", "clear all", "new task", "start from the beginning",
+        "let us start over", "reset everything", "reset the task", "wipe everything", "forget it all",
+        "start a new task", "from the top", "do over", "begin anew", "reset all",
+    ),
+    "undo": phrases(
+        "undo", "undo that", "forget that", "scratch that", "take that back", "go back", "never mind",
+        "cancel that", "revert", "revert that", "delete that", "remove that", "undo the last", "undo last",
+        "undo the last step", "forget the last", "forget the last one", "forget what i just said",
+        "that was a mistake", "back", "step back", "one step back", "ignore that", "disregard that",
+        "strike that", "not what i meant", "undo it", "delete the last",
+    ),
+    "status": phrases(
+        "status", "what do you know", "what have you learned", "what have you learnt", "what did i teach you",
+        "what is missing", "what do you need", "what do you still need", "what is left", "where are we",
+        "what is the status", "tell me what you know", "what is next", "summary", "what do you have",
+        "what have i told you", "what have i taught you", "what do you know so far", "what else do you need",
+        "what is the plan", "what are you doing", "what is your state", "what do you remember",
+        "what have you got", "show me what you know", "what is still missing", "recap", "progress",
+        "what did you learn", "what do you need from me",
+    ),
+    "help": phrases(
+        "help", "help me", "what can i say", "what can you do", "how does this work", "how do i",
+        "i need help", "commands", "what should i do", "instructions", "i am lost", "how do i teach you",
+        "what do i do", "what can i do", "how does it work", "how do i use this", "show me the commands",
+        "what are the options", "options", "i do not understand", "how can i teach you", "explain",
+        "i am confused", "tutorial", "what do i say",
+    ),
+    "execute": phrases(
+        "go", "go ahead", "do it", "start", "run", "run it", "run the task", "execute", "execute it",
+        "execute the task", "perform", "perform the task", "proceed", "let us go", "begin", "carry on",
+        "do the task", "try it", "do your thing", "carry it out", "make it so", "start the task",
+        "start now", "let us do it", "off you go", "go for it", "engage", "do it now", "go now", "run now",
+        "you can start", "you may start", "you can go", "you may proceed", "show me", "action", "play",
+        "get going", "get to work", "start working", "lets go", "go on", "continue", "do that", "execute now",
+        "run the program", "start the program", "pick and place", "do the pick and place", "move it now",
+        "please proceed", "begin the task", "do it please", "perform it", "now go", "go do it", "ready go",
+        "let us see it", "try it out", "give it a try", "give it a go", "have a go",
+    ),
+}
+
+#: Verbs whose noun phrase is the Object (the thing to grasp).
+PICK_VERBS = frozenset(
+    "pick grab take get fetch grasp grip hold collect seize lift select choose use retrieve snatch pickup "
+    "raise clutch nab squeeze catch".split()
+)
+#: Verbs that move the Object to a Destination (the noun phrase after them is still the Object).
+PLACE_VERBS = frozenset(
+    "put place set lay drop move bring carry transfer deliver toss throw dump stack load insert stick store "
+    "leave deposit release return position lower shift slide relocate transport pop chuck drag haul".split()
+)
+#: Verbs of hand-over: "give me X", "hand it over" give the person as Destination.
+GIVE_VERBS = frozenset("give hand pass bring fetch get".split())
+#: Verbs that mean the object falls: Release "drop".
+DROP_VERBS = frozenset("drop toss throw dump chuck".split())
+#: Verbs whose clause a gentle adverb turns into Release "place" rather than a soft grip.
+RELEASE_VERBS = frozenset(
+    "put place set lay lower release leave deposit position move bring carry transfer deliver return "
+    "insert store stack slide".split()
+)
+#: Verbs that mean Release "place" by themselves ("lower it into the box").
+PLACING_VERBS = frozenset("lower lay".split())
+#: Verb particles to skip after a verb ("pick up", "put down", "hand over").
+PARTICLES = frozenset("up down away out off back over".split())
+
+#: Prepositions that introduce the Destination.
+DEST_PREPS = phrases(
+    "in", "into", "inside", "inside of", "on", "onto", "on top of", "to", "towards", "toward", "over to",
+    "in to", "on to", "at", "within", "down in", "down on", "over", "atop", "up on", "all the way to",
+    "back in", "back into", "back on", "back to", "in the direction of",
+)
+#: Prepositions that introduce where the Object is now ("the cube from the tray").
+SOURCE_PREPS = phrases("from", "out of", "off", "off of", "that is in", "that is on", "which is in",
+                       "which is on", "sitting in", "sitting on", "lying in", "lying on")
+
+DETERMINERS = frozenset("the a an some any my your its that this these those yon".split())
+DEICTIC_DETERMINERS = frozenset("this that these those".split())
+#: Pronouns that stand for the Object (a pointing gesture, or the object already named).
+OBJECT_PRONOUNS = frozenset("it them this that these those".split())
+#: Words that stand for a place pointed at.
+PLACE_DEIXIS = phrases("here", "there", "over there", "over here", "right there", "right here",
+                       "this place", "that place", "this spot", "that spot", "this position", "that position",
+                       "this location", "that location", "down there", "down here", "in there", "in here")
+#: Generic heads: "the red one", "that thing".
+GENERIC_HEADS = frozenset("one ones thing things object objects item items piece stuff toy".split())
+#: The person as a Destination.
+PERSON_WORDS = phrases("me", "myself", "my hand", "my hands", "us", "the person", "the human", "the user",
+                       "the operator", "him", "her")
+#: The robot as a landmark ("the one nearest to you").
+ROBOT_WORDS = phrases("you", "yourself", "the robot", "your base", "the arm", "your arm")
+
+NEGATIONS = frozenset("not never".split())
+CLAUSE_BREAKS = frozenset(", . ; ! ? and but".split())
+
+#: Colour words known in general, so that "the purple cube" is read as a colour even when
+#: no twin is purple (and then relaxed rather than ignored).
+COLOURS = frozenset(
+    "red blue green yellow white black brown grey gray orange purple violet pink silver gold golden "
+    "wooden wood beige turquoise cyan magenta teal navy maroon clear transparent metal metallic tan cream "
+    "dark light bright pale lime olive".split()
+)
+COLOUR_ALIASES = {"gray": "grey", "wood": "wooden", "golden": "gold", "metallic": "silver", "metal": "silver",
+                  "transparent": "clear", "violet": "purple"}
+#: Size words -> (measure, wanted extreme).
+SIZES = {
+    "small": ("volume", "min"), "smaller": ("volume", "min"), "smallest": ("volume", "min"),
+    "little": ("volume", "min"), "tiny": ("volume", "min"), "mini": ("volume", "min"), "wee": ("volume", "min"),
+    "big": ("volume", "max"), "bigger": ("volume", "max"), "biggest": ("volume", "max"),
+    "large": ("volume", "max"), "larger": ("volume", "max"), "largest": ("volume", "max"),
+    "huge": ("volume", "max"), "giant": ("volume", "max"),
+    "tall": ("height", "max"), "taller": ("height", "max"), "tallest": ("height", "max"),
+    "short": ("length", "min"), "shorter": ("length", "min"), "shortest": ("length", "min"),
+    "long": ("length", "max"), "longer": ("length", "max"), "longest": ("length", "max"),
+    "flat": ("height", "min"), "flatter": ("height", "min"), "low": ("height", "min"),
+}
+#: Shape words -> {scene shape: how well it fits}.
+SHAPES: dict[str, dict[str, float]] = {
+    "round": {"sphere": 1.0, "cylinder": 0.6}, "spherical": {"sphere": 1.0}, "ball": {"sphere": 1.0},
+    "square": {"box": 1.0}, "cubic": {"box": 1.0}, "boxy": {"box": 1.0}, "rectangular": {"box": 1.0},
+    "cylindrical": {"cylinder": 1.0}, "tube": {"cylinder": 1.0}, "angular": {"box": 1.0},
+}
+#: Position adjectives -> extreme kind ("the left cube", "the nearest one").
+EXTREMES = {
+    "left": "left", "leftmost": "left", "right": "right", "rightmost": "right", "middle": "middle",
+    "center": "middle", "centre": "middle", "central": "middle", "nearest": "near_person",
+    "closest": "near_person", "nearer": "near_person", "closer": "near_person", "farthest": "far_person",
+    "furthest": "far_person", "front": "near_person", "back": "far_person", "rear": "far_person",
+}
+ORDINALS = {"first": 1, "1st": 1, "second": 2, "2nd": 2, "third": 3, "3rd": 3, "fourth": 4, "4th": 4,
+            "fifth": 5, "5th": 5, "last": -1}
+
+#: Relation phrases after a noun phrase -> relation kind; those ending in a landmark need one.
+RELATIONS: tuple[tuple[Phrase, str], ...] = tuple(
+    (p, kind)
+    for kind, texts in {
+        "left_of": ("left of", "to the left of", "on the left of", "at the left of", "left from",
+                    "to the left side of", "on the left side of", "left side of"),
+        "right_of": ("right of", "to the right of", "on the right of", "at the right of", "right from",
+                     "to the right side of", "on the right side of", "right side of"),
+        "near": ("next to", "beside", "besides", "near", "near to", "by", "close to", "closest to", "nearest to",
+                 "nearest", "closest", "nearer to", "closer to", "alongside", "adjacent to", "by the side of",
+                 "right next to", "beside of", "near the", "neighbouring", "neighboring", "that is next to",
+                 "that is near", "which is next to", "that is closest to", "that is nearest to",
+                 "that is close to"),
+        "far": ("farthest from", "furthest from", "far from", "away from", "farther from", "further from",
+                "most distant from"),
+        "behind": ("behind", "in back of", "at the back of", "back of"),
+        "in_front_of": ("in front of", "before", "at the front of"),
+    }.items()
+    for p in phrases(*texts)
+)
+#: Relation phrases that end the noun phrase (no landmark): "the cube on the left".
+POSITION_PHRASES: tuple[tuple[Phrase, str], ...] = tuple(
+    (p, kind)
+    for kind, texts in {
+        "left": ("on the left", "to the left", "at the left", "on my left", "on the left side",
+                 "on the left hand side", "from the left"),
+        "right": ("on the right", "to the right", "at the right", "on my right", "on the right side",
+                  "on the right hand side", "from the right"),
+        "robot_left": ("on your left", "to your left", "at your left"),
+        "robot_right": ("on your right", "to your right", "at your right"),
+        "middle": ("in the middle", "in the center", "in the centre", "at the center", "at the centre",
+                   "in between", "between them"),
+        "near_person": ("at the front", "in the front", "in front", "closest to me", "nearest to me",
+                        "nearest me", "closest me", "near me", "next to me", "close to me", "by me"),
+        "far_person": ("at the back", "in the back", "furthest from me", "farthest from me",
+                       "farthest away", "furthest away", "far away"),
+        "near_robot": ("closest to you", "nearest to you", "nearest you", "near you", "next to you",
+                       "close to you", "by you", "closest to the robot", "nearest to the robot",
+                       "closest to yourself"),
+        "far_robot": ("furthest from you", "farthest from you", "far from you"),
+    }.items()
+    for p in phrases(*texts)
+)
+
+#: Force adverbs (Force in newtons) and where they lean.
+GENTLE = frozenset("gently gentle softly soft lightly light loosely delicately tenderly careful carefully "
+                   "slowly cautiously lighter softer weaker".split())
+FIRM = frozenset("firmly firm tightly tight hard strongly strong securely forcefully harder tighter stronger".split())
+GENTLE_FORCE = 8.0
+FIRM_FORCE = 40.0
+#: Adverbs that, said alone, mean a careful placement rather than a soft grip.
+CAREFUL = frozenset("carefully careful cautiously slowly".split())
+
+APPROACHES = {
+    "above": phrases("from above", "from the top", "from top", "top down", "from overhead", "from up",
+                     "straight down", "vertically", "from directly above", "coming from above",
+                     "from up above", "top grasp", "overhead"),
+    "side": phrases("from the side", "from a side", "sideways", "from the front", "side grasp",
+                    "horizontally", "from one side", "side on", "from the left side", "from the right side",
+                    "from its side", "side"),
+}
+
+#: Teaching the guided arm's current pose: "this is the pregrasp", "remember this as the grasp".
+POSE_LABELS = {
+    "pregrasp": phrases("pregrasp", "pre grasp", "pre grasp pose", "pregrasp pose", "pregrasp position",
+                        "pre grasp position", "approach pose", "approach position", "approach point",
+                        "approach"),
+    "grasp": phrases("grasp", "grasp pose", "grasp position", "grasping pose", "grasping position",
+                     "grasp point", "grip position", "grip pose", "grab position", "grasping point"),
+    "postgrasp": phrases("postgrasp", "post grasp", "postgrasp pose", "post grasp pose", "post grasp position",
+                         "postgrasp position", "lift pose", "lift position", "retreat pose", "retreat position"),
+    "destination": phrases("destination", "drop off", "drop off point", "drop off position", "target",
+                           "target position", "release position", "release point", "goal", "goal position",
+                           "place position", "destination pose", "destination position"),
+}
+POSE_LEADS = phrases(
+    "this is the", "this is your", "this is my", "this is a", "this is", "that is the", "here is the",
+    "this will be the", "this should be the", "remember this as the", "remember this as", "save this as the",
+    "save this as", "store this as the", "store this as", "use this as the", "use this as", "set this as the",
+    "set this as", "mark this as the", "mark this as", "record this as the", "record this as",
+    "take this as the", "take this as", "keep this as the", "this pose is the", "this position is the",
+    "this is where the", "make this the", "remember this pose as the", "remember this position as the",
+    "save this pose as the", "save this position as the", "here is your", "here is the new", "this is the new",
+)
+
+#: Lift words: a length said with one of them is the Postgrasp height.
+LIFT_WORDS = frozenset("lift raise elevate hoist up high higher height above postgrasp lifted raised".split())
+LENGTH_UNITS = {
+    "m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0, "cm": 0.01, "centimeter": 0.01,
+    "centimeters": 0.01, "centimetre": 0.01, "centimetres": 0.01, "cms": 0.01, "mm": 0.001,
+    "millimeter": 0.001, "millimeters": 0.001, "millimetre": 0.001, "millimetres": 0.001, "inch": 0.0254,
+    "inches": 0.0254, "dm": 0.1, "decimeter": 0.1, "decimetre": 0.1, "decimetres": 0.1, "decimeters": 0.1,
+    "foot": 0.3048, "feet": 0.3048, "ft": 0.3048,
+}
+FORCE_UNITS = frozenset("n newton newtons newtonmeter nt".split())
+FORCE_WORDS = frozenset("force strength grip pressure".split())
+NUMBER_WORDS = {
+    "zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
+    "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13, "fourteen": 14, "fifteen": 15,
+    "sixteen": 16, "seventeen": 17, "eighteen": 18, "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40,
+    "fifty": 50, "sixty": 60, "seventy": 70, "eighty": 80, "ninety": 90, "hundred": 100, "half": 0.5,
+    "a": 1, "an": 1, "quarter": 0.25,
+}
+
+#: Other words a command may contain; known so they are never "corrected" into scene words.
+FUNCTION_WORDS = frozenset(
+    "i you we he she they is are was be been am do does did to of in on at by for with from up down it "
+    "this that these those what where which who how why when there here and or but not no so if as the a an "
+    "my your me us our its their them some any all each every one other another more less very too also "
+    "can could would will should may might must shall let lets want need like please just now then again "
+    "have has had get got make made see look see show tell say said know think go going gone come".split()
+)

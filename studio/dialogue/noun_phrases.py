@@ -1,0 +1,270 @@
+"""Noun phrases and their roles: which words are the Object and which the Destination.
+
+The grammar is small and driven by the scene's nouns: a noun phrase is
+``[det] modifiers* (scene noun | "one" | "thing") [relation landmark]`` or a pronoun
+("it", "this", "that one"); its role comes from the verb structure (pick/grab/take X,
+put/place/move/bring X in/into/on/to Y, give/hand me X) and, for a bare answer such as
+"the box", from what the words can ground to (graspable twins are Objects,
+containers and surfaces Destinations).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from studio.dialogue import lexicon as lx
+from studio.dialogue.grounding import Description
+from studio.dialogue.tokens import match_at
+from studio.dialogue.vocabulary import Vocabulary
+
+_COPULA = frozenset({"is", "are", "was"})
+_RELATIVE = lx.phrases("that is", "which is", "that are", "which are", "that sits", "that", "which")
+_COLOUR_MODIFIERS = frozenset("light dark bright pale deep".split())
+_CONTAINED_PREPS = frozenset({"in", "inside", "on", "within"})
+_VERBS = lx.PICK_VERBS | lx.PLACE_VERBS | lx.GIVE_VERBS
+#: Verbs that hand a thing to someone: with no Destination they mean the person.
+_HANDING = frozenset({"give", "hand", "pass"})
+
+
+@dataclass(frozen=True)
+class Phrase:
+    """A noun phrase as said: its words, whether it points, and what it describes."""
+
+    text: str
+    description: Description
+    deictic: bool = False
+    pronoun: bool = False  # "it", "them": may stand for the object named before
+    unknown_head: bool = False  # ends in a word no twin is called ("the purple elephant")
+
+    @property
+    def bare(self) -> bool:
+        """Only a pointing word ("this", "that one", "it"): grounding needs the gesture."""
+        return self.deictic and not self.description.says_anything
+
+
+@dataclass
+class Roles:
+    """What the role pass found: the Object, the Destination (or the person), a rejected phrase."""
+
+    object: Phrase | None = None
+    destination: Phrase | None = None
+    person: str | None = None  # the words that named the person as Destination ("me", "hand it over")
+    rejected: Phrase | None = None
+    verbs: list[str] = field(default_factory=list)
+    other: bool = False  # "the other cube": a correction
+
+
+class NounPhraseReader:
+    """Reads noun phrases with one scene's vocabulary."""
+
+    def __init__(self, vocabulary: Vocabulary) -> None:
+        self.vocabulary = vocabulary
+
+    def read(self, tokens: Sequence[str], i: int, relations: bool = True, contained: bool = False) -> tuple[Phrase, int] | None:
+        """The noun phrase starting at ``i`` and the index after it, or None."""
+        t = tokens[i]
+        if t in ("it", "them"):
+            if i + 1 < len(tokens) and tokens[i + 1] in _COPULA:
+                return None
+            return Phrase(t, Description(text=t), deictic=True, pronoun=True), i + 1
+        det = t if t in lx.DETERMINERS else None
+        j = i + (1 if det else 0)
+        mods: dict[str, list[str]] = {"colours": [], "sizes": [], "shapes": []}
+        extreme: str | None = None
+        ordinal: int | None = None
+        other = False
+        nouns: dict[str, float] | None = None
+        generic = False
+        while j < len(tokens):
+            w = tokens[j]
+            noun = self.vocabulary.noun_at(tokens, j)
+            if noun and (noun[0] > 1 or not self._is_modifier(w) or not self._more_phrase(tokens, j + 1)):
+                nouns, j = noun[1], j + noun[0]
+                break
+            if w in self.vocabulary.colour_vocabulary:
+                mods["colours"].append(w)
+            elif w in _COLOUR_MODIFIERS and j + 1 < len(tokens) and tokens[j + 1] in self.vocabulary.colour_vocabulary:
+                pass
+            elif w in lx.SIZES:
+                mods["sizes"].append(w)
+            elif w in lx.SHAPES:
+                mods["shapes"].append(w)
+            elif w in lx.ORDINALS:
+                ordinal = lx.ORDINALS[w]
+            elif w in lx.EXTREMES and not (w in ("left", "right", "back", "front") and _followed_by(tokens, j, "of")):
+                extreme = lx.EXTREMES[w]
+            elif w in ("other", "another"):
+                other = True
+            elif w in lx.GENERIC_HEADS:
+                generic = True
+                j += 1
+                break
+            else:
+                break
+            j += 1
+        said_mods = any(mods.values()) or extreme or ordinal or other
+        unknown_head = (nouns is None and not generic and j < len(tokens) and tokens[j].isalpha()
+                        and tokens[j] not in self.vocabulary.known and bool(said_mods or det))
+        if unknown_head:
+            j += 1
+        if nouns is None and not generic and not unknown_head:
+            if det in lx.DEICTIC_DETERMINERS and not said_mods:
+                if j < len(tokens) and tokens[j] in _COPULA:
+                    return None
+                return Phrase(det, Description(text=det), deictic=True), j
+            if not (mods["colours"] or (det and said_mods)):
+                return None
+        desc = Description(
+            nouns=tuple(sorted((nouns or {}).items())),
+            colours=tuple(mods["colours"]),
+            sizes=tuple(mods["sizes"]),
+            shapes=tuple(mods["shapes"]),
+            extreme=extreme,
+            ordinal=ordinal,
+            other=other,
+        )
+        if relations:
+            desc, j = self._relation(tokens, j, desc, contained)
+        text = " ".join(tokens[i:j])
+        desc = Description(**{**desc.__dict__, "text": text})
+        return Phrase(text, desc, deictic=det in lx.DEICTIC_DETERMINERS, unknown_head=unknown_head), j
+
+    def _is_modifier(self, w: str) -> bool:
+        return w in self.vocabulary.colour_vocabulary or w in lx.SIZES or w in lx.SHAPES
+
+    def _more_phrase(self, tokens: Sequence[str], j: int) -> bool:
+        """Whether a noun or head word follows (so 'orange' in 'orange one' is a colour)."""
+        if j >= len(tokens):
+            return False
+        w = tokens[j]
+        return w in lx.GENERIC_HEADS or self.vocabulary.noun_at(tokens, j) is not None or self._is_modifier(w)
+
+    def _relation(self, tokens: Sequence[str], j: int, desc: Description, contained: bool) -> tuple[Description, int]:
+        """'... left of the mug', '... nearest to you', '... on the left', '... from the tray'."""
+        k = j
+        rel = match_at(tokens, k, _RELATIVE)
+        if rel:
+            k += len(rel)
+        position = match_at(tokens, k, [p for p, _ in lx.POSITION_PHRASES])
+        relation = match_at(tokens, k, [p for p, _ in lx.RELATIONS])
+        if position and (not relation or len(position) >= len(relation)):
+            kind = dict(lx.POSITION_PHRASES)[position]
+            if kind.startswith(("near_", "far_")) or desc.extreme is None:
+                return _with(desc, extreme=kind if desc.ordinal is None or kind in ("left", "right") else desc.extreme), k + len(position)
+        if relation:
+            kind = dict(lx.RELATIONS)[relation]
+            landmark, end = self._landmark(tokens, k + len(relation))
+            if landmark is not None:
+                return _with(desc, relation=kind, landmark=landmark), end
+        source = match_at(tokens, k, lx.SOURCE_PREPS)
+        if source is None and contained and k < len(tokens) and tokens[k] in _CONTAINED_PREPS:
+            source = (tokens[k],)
+        if source:
+            landmark, end = self._landmark(tokens, k + len(source))
+            if isinstance(landmark, Description):
+                return _with(desc, relation="in", landmark=landmark), end
+        return desc, j
+
+    def _landmark(self, tokens: Sequence[str], k: int) -> tuple[Description | str | None, int]:
+        if k >= len(tokens):
+            return None, k
+        for words, name in ((lx.PERSON_WORDS, "person"), (lx.ROBOT_WORDS, "robot")):
+            found = match_at(tokens, k, words)
+            if found:
+                return name, k + len(found)
+        np = self.read(tokens, k, relations=False)
+        if np is None or np[0].bare or np[0].unknown_head:
+            return None, k
+        return np[0].description, np[1]
+
+
+class RoleReader:
+    """Assigns noun phrases to Object and Destination by the verb structure of the utterance."""
+
+    def __init__(self, reader: NounPhraseReader, guess_role: Callable[[Phrase], str]) -> None:
+        self.reader = reader
+        self.guess_role = guess_role
+
+    def roles(self, tokens: Sequence[str], confirming: bool = False) -> Roles:
+        r = Roles()
+        expect: str | None = None
+        negate = False
+        handover = False
+        last_verb: str | None = None
+        places = any(t in lx.PLACE_VERBS or t in _HANDING for t in tokens)
+        i = 0
+        while i < len(tokens):
+            t = tokens[i]
+            if t in lx.CLAUSE_BREAKS:
+                expect, negate, i = None, False, i + 1
+                continue
+            if t in lx.NEGATIONS:
+                negate, i = True, i + 1
+                continue
+            deixis = match_at(tokens, i, lx.PLACE_DEIXIS)
+            if deixis:
+                if last_verb in lx.GIVE_VERBS and deixis[-1] == "here":
+                    r.person = r.person or " ".join(deixis)
+                elif r.destination is None and r.person is None:
+                    words = " ".join(deixis)
+                    r.destination = Phrase(words, Description(text=words), deictic=True)
+                expect, i = None, i + len(deixis)
+                continue
+            person = match_at(tokens, i, lx.PERSON_WORDS)
+            if person and (expect == "destination" or last_verb in lx.GIVE_VERBS):
+                r.person = r.person or " ".join(person)
+                expect, i = None, i + len(person)
+                continue
+            if t in _VERBS:
+                last_verb, expect, i = t, "object", i + 1
+                r.verbs.append(t)
+                continue
+            prep = match_at(tokens, i, lx.DEST_PREPS)
+            if t in lx.PARTICLES and (prep is None or len(prep) == 1):
+                handover = handover or (t == "over" and last_verb in _HANDING)
+                if not (t == "over" and prep and last_verb not in _HANDING):
+                    i += 1
+                    continue
+            if prep:
+                expect, i = "destination", i + len(prep)
+                continue
+            contained = last_verb in lx.PICK_VERBS and not places
+            found = self.reader.read(tokens, i, contained=contained)
+            if found is None:
+                i += 1
+                continue
+            phrase, i = found
+            self._assign(r, phrase, expect, negate, confirming)
+            expect, negate = None, False
+        if r.person is None and r.destination is None and (handover or (last_verb in _HANDING and r.object)):
+            r.person = "over" if handover else last_verb
+        return r
+
+    def _assign(self, r: Roles, phrase: Phrase, expect: str | None, negate: bool, confirming: bool) -> None:
+        if negate:
+            r.rejected = phrase
+            return
+        r.other = r.other or phrase.description.other
+        if phrase.bare:
+            if expect == "destination":
+                if r.destination is None and r.person is None:
+                    r.destination = phrase
+            elif not confirming and not (phrase.pronoun and not r.verbs) and r.object is None:
+                r.object = phrase
+            return
+        role = expect if expect in ("object", "destination") else self.guess_role(phrase)
+        if role == "object" and (r.object is None or r.object.bare):
+            r.object = phrase
+        elif role == "object" and r.destination is None and self.guess_role(phrase) == "destination":
+            r.destination = phrase
+        elif role == "destination" and r.destination is None and r.person is None:
+            r.destination = phrase
+
+
+def _with(desc: Description, **changes: object) -> Description:
+    return Description(**{**desc.__dict__, **changes})
+
+
+def _followed_by(tokens: Sequence[str], j: int, word: str) -> bool:
+    return j + 1 < len(tokens) and tokens[j + 1] == word

@@ -1,0 +1,192 @@
+"""The manner slots of an utterance: Force, Postgrasp lift, approach, Release, pose labels.
+
+These say *how*, not *what*, and are read (and removed) before the noun phrases, so
+"lift it 30 cm from above" leaves just "lift it" for the grammar. Numbers may be digits
+("20 N", "0,3 m") or words ("twenty newtons", "half a metre").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from studio.dialogue import lexicon as lx
+from studio.dialogue.tokens import match_at, number, remove_phrases
+
+_NUMBER_ONLY_BEFORE_UNIT = frozenset({"a", "an", "one"})
+_LABEL_VERBS = frozenset("set save store mark record remember teach use define".split())
+_LABEL_TAILS = frozenset("here now pose position point".split())
+
+
+@dataclass
+class Manner:
+    force: float | None = None
+    lift: float | None = None
+    approach: str | None = None
+    release: str | None = None
+    pose_label: str | None = None
+
+
+def read_number(tokens: Sequence[str], i: int) -> tuple[float, int] | None:
+    """A number at ``i`` (digits or English words) and how many tokens it spans."""
+    if i >= len(tokens):
+        return None
+    v = number(tokens[i])
+    if v is not None:
+        return v, 1
+    total, current, j = 0.0, 0.0, i
+    while j < len(tokens) and tokens[j] in lx.NUMBER_WORDS:
+        w = tokens[j]
+        if w == "hundred":
+            current = (current or 1) * 100
+        elif w in ("half", "quarter"):
+            current += lx.NUMBER_WORDS[w]
+            if j + 1 < len(tokens) and tokens[j + 1] in ("a", "an"):
+                j += 1
+        else:
+            current += lx.NUMBER_WORDS[w]
+        j += 1
+        if w in ("a", "an") and j < len(tokens) and tokens[j] in ("half", "quarter"):
+            current = 0.0  # "a half": the article is no number
+        if j < len(tokens) and tokens[j] == "and":
+            j += 1 if j + 1 < len(tokens) and tokens[j + 1] in lx.NUMBER_WORDS else 0
+    total += current
+    return (total, j - i) if j > i else None
+
+
+def take_pose_label(tokens: list[str]) -> tuple[str | None, list[str]]:
+    """'this is the pregrasp', 'remember this as the grasp', 'save the postgrasp here'."""
+    for i in range(len(tokens)):
+        lead = match_at(tokens, i, lx.POSE_LEADS)
+        start = i + len(lead) if lead else i
+        if lead is None and tokens[i] in _LABEL_VERBS:
+            start = i + 1 + (1 if i + 1 < len(tokens) and tokens[i + 1] in ("the", "this", "my") else 0)
+        for label, options in lx.POSE_LABELS.items():
+            found = match_at(tokens, start, options)
+            if found is None:
+                continue
+            end = start + len(found)
+            tail = end < len(tokens) and tokens[end] in _LABEL_TAILS
+            if lead or start > i or tail or len(tokens) == len(found):
+                end += 1 if tail else 0
+                return label, tokens[:i] + tokens[end:]
+    return None, tokens
+
+
+def take_approach(tokens: list[str]) -> tuple[str | None, list[str]]:
+    for approach, options in lx.APPROACHES.items():
+        for i in range(len(tokens)):
+            found = match_at(tokens, i, options)
+            if found:
+                return approach, tokens[:i] + tokens[i + len(found) :]
+    return None, tokens
+
+
+def take_measures(tokens: list[str]) -> tuple[float | None, float | None, list[str]]:
+    """Force in newtons and lift in metres, with their words removed."""
+    force = lift = None
+    lifting = any(t in lx.LIFT_WORDS for t in tokens)
+    out: list[str] = []
+    i = 0
+    while i < len(tokens):
+        found = read_number(tokens, i)
+        if found is not None:
+            value, n = found
+            unit = tokens[i + n] if i + n < len(tokens) else ""
+            bare_word = tokens[i] in _NUMBER_ONLY_BEFORE_UNIT
+            if unit in lx.FORCE_UNITS and force is None:
+                force, i = value, i + n + 1
+                continue
+            if unit in lx.LENGTH_UNITS and lifting and lift is None and value > 0:
+                lift, i = value * lx.LENGTH_UNITS[unit], i + n + 1
+                continue
+            if not bare_word and force is None and _after_force_word(tokens, i):
+                force, i = value, i + n
+                continue
+        out.append(tokens[i])
+        i += 1
+    return force, (round(lift, 4) if lift is not None else None), out
+
+
+def _after_force_word(tokens: Sequence[str], i: int) -> bool:
+    """'a force of 20', 'grip strength 30'."""
+    back = [t for t in tokens[max(0, i - 3) : i] if t not in ("of", "to", "about", "is", "at", "around")]
+    return bool(back) and back[-1] in lx.FORCE_WORDS
+
+
+def take_release_and_softness(tokens: list[str], has_destination_prep: bool) -> tuple[str | None, float | None, list[str]]:
+    """Release ('drop' / 'place') and a Force said as an adverb ('gently', 'firmly').
+
+    A gentle adverb in a placing clause ("place it gently") describes the Release; in a
+    gripping clause or on its own ("pick it up gently", "gently") it is a soft grip.
+    """
+    release = _drop_or_not(tokens)
+    force = None
+    clauses = _clauses(tokens)
+    every_verb = {t for t in tokens if t in lx.PICK_VERBS or t in lx.RELEASE_VERBS}
+    kept: list[str] = []
+    for clause in clauses:
+        verbs = [t for t in clause if t in lx.PICK_VERBS or t in lx.RELEASE_VERBS or t in lx.DROP_VERBS]
+        for k, t in enumerate(clause):
+            soft = t in lx.GENTLE and not _before_colour(clause, k)
+            if not soft and t not in lx.FIRM:
+                kept.append(t)
+                continue
+            placing = _placing(verbs, every_verb, t)
+            if soft and placing:
+                release = release or "place"
+            elif soft:
+                force = force if force is not None else lx.GENTLE_FORCE
+            else:
+                force = force if force is not None else lx.FIRM_FORCE
+        kept.append(",")
+    if release is None and any(t in lx.PLACING_VERBS for t in tokens):
+        release = "place"
+    if release is None and not has_destination_prep and _puts_down(tokens):
+        release = "place"
+    return release, force, kept[:-1] if kept else kept
+
+
+def _placing(clause_verbs: list[str], every_verb: set[str], adverb: str) -> bool:
+    if clause_verbs:
+        return clause_verbs[-1] in lx.RELEASE_VERBS and clause_verbs[-1] not in lx.PICK_VERBS
+    if every_verb:
+        return not (every_verb & lx.PICK_VERBS) and bool(every_verb & lx.RELEASE_VERBS)
+    return adverb in lx.CAREFUL
+
+
+def _before_colour(clause: Sequence[str], k: int) -> bool:
+    """'light blue' is a colour, not a light grip."""
+    return k + 1 < len(clause) and clause[k + 1] in lx.COLOURS
+
+
+def _drop_or_not(tokens: Sequence[str]) -> str | None:
+    for k, t in enumerate(tokens):
+        if t in lx.DROP_VERBS or (t == "let" and k + 1 < len(tokens) and tokens[k + 1] in ("go", "it")):
+            if t == "let" and not any(w in ("fall", "drop", "go") for w in tokens[k + 1 : k + 4]):
+                continue
+            negated = any(w in lx.NEGATIONS for w in tokens[max(0, k - 2) : k])
+            return "place" if negated else "drop"
+    return None
+
+
+def _puts_down(tokens: Sequence[str]) -> bool:
+    """'put it down', 'set it down', 'place it down': a placement without a destination."""
+    for k, t in enumerate(tokens):
+        if t in lx.RELEASE_VERBS and "down" in tokens[k + 1 : k + 4]:
+            return True
+    return False
+
+
+def _clauses(tokens: Sequence[str]) -> list[list[str]]:
+    out: list[list[str]] = [[]]
+    for t in tokens:
+        if t in lx.CLAUSE_BREAKS:
+            out.append([])
+        else:
+            out[-1].append(t)
+    return out
+
+
+def strip_fillers(tokens: Sequence[str], keep: frozenset[str]) -> list[str]:
+    return remove_phrases(tokens, lx.FILLERS, keep)

@@ -1,0 +1,87 @@
+"""Turning raw text into the tokens the grammar reads: safe on any input, bounded in time.
+
+Typed or spoken text may be empty, enormous, in another script, full of emoji or
+control characters. Normalising here once (NFKC, lower case, contractions expanded,
+at most :data:`MAX_TOKENS` tokens) keeps every later stage simple and fast.
+"""
+
+from __future__ import annotations
+
+import re
+import unicodedata
+from collections.abc import Sequence
+
+from studio.dialogue.lexicon import Phrase
+
+#: A command longer than this is not a command; the rest is ignored (keeps 10 kB inputs fast).
+MAX_TOKENS = 80
+#: Characters read at most before tokenising (a token is rarely longer than 20).
+MAX_CHARS = MAX_TOKENS * 24
+
+_TOKEN = re.compile(r"\d+(?:[.,]\d+)?(?:st|nd|rd|th)?|[^\W\d_]+(?:'[^\W\d_]+)?|[,.;!?]")
+_APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "`": "'", "\u00b4": "'"})
+_IS_AFTER = frozenset("that it what there here where who he she this".split())
+_SUFFIXES = {"re": "are", "m": "am", "ll": "will", "d": "would", "ve": "have"}
+_NEGATED = {"can't": ("can", "not"), "won't": ("will", "not"), "shan't": ("shall", "not")}
+
+
+def tokenize(text: str) -> list[str]:
+    """Lower-case word, number and punctuation tokens; contractions expanded; hyphens split."""
+    if not isinstance(text, str):
+        return []
+    clean = unicodedata.normalize("NFKC", text[:MAX_CHARS]).translate(_APOSTROPHES).lower()
+    out: list[str] = []
+    for match in _TOKEN.finditer(clean):
+        out.extend(_expand(match.group()))
+        if len(out) >= MAX_TOKENS:
+            break
+    return out[:MAX_TOKENS]
+
+
+def _expand(token: str) -> tuple[str, ...]:
+    """'that's' -> ('that', 'is'); "don't" -> ('do', 'not'); "robot's" -> ('robot',)."""
+    if "'" not in token:
+        return (token,)
+    if token in _NEGATED:
+        return _NEGATED[token]
+    base, suffix = token.split("'", 1)
+    if suffix == "t" and base.endswith("n"):
+        return (base[:-1], "not")
+    if suffix == "s":
+        return (base, "is") if base in _IS_AFTER else ((base, "us") if base == "let" else (base,))
+    if suffix in _SUFFIXES:
+        return (base, _SUFFIXES[suffix])
+    return (base + suffix,)
+
+
+def number(token: str) -> float | None:
+    """A digit token as a float ('0,3' is 0.3 as many people type it), else None."""
+    if not token[:1].isdigit():
+        return None
+    digits = re.sub(r"(st|nd|rd|th)$", "", token).replace(",", ".")
+    try:
+        return float(digits)
+    except ValueError:
+        return None
+
+
+def match_at(tokens: Sequence[str], i: int, options: Sequence[Phrase]) -> Phrase | None:
+    """The first (longest, as :func:`lexicon.phrases` sorts them) phrase that starts at ``i``."""
+    for phrase in options:
+        if tuple(tokens[i : i + len(phrase)]) == phrase:
+            return phrase
+    return None
+
+
+def remove_phrases(tokens: Sequence[str], options: Sequence[Phrase], keep: frozenset[str] = frozenset()) -> list[str]:
+    """Drop every occurrence of the phrases (greedy, left to right); words in ``keep`` survive."""
+    out: list[str] = []
+    i = 0
+    while i < len(tokens):
+        phrase = match_at(tokens, i, options)
+        if phrase is not None and not (len(phrase) == 1 and phrase[0] in keep):
+            i += len(phrase)
+        else:
+            out.append(tokens[i])
+            i += 1
+    return out
