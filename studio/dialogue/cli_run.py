@@ -1,0 +1,197 @@
+"""``studio run SCRIPT.jsonl``: a scripted teaching session, no browser.
+
+One JSON object a line: ``{"say": TEXT}``, ``{"point": ID | {"origin", "direction"} |
+{"at"}}``, ``{"confirm": bool}``, ``{"guide": {"position", "wxyz"}}``,
+``{"wait": SECONDS}``; any line may carry ``"t"`` (session seconds) and is
+then played at that time even if the arm is still moving; a line without
+``t`` is played 1 s after the effects of the previous line have settled.
+The whole script is validated before anything runs: a malformed line exits 2
+naming its line number and the problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from studio.pose import Pose
+
+EVENT_KEYS = ("say", "point", "confirm", "guide", "wait")
+SETTLE_GAP = 1.0
+STEP = 1 / 30
+MAX_SETTLE = 180.0
+
+
+class ScriptError(ValueError):
+    """A malformed script line: the message names the line number and the problem."""
+
+
+@dataclass(frozen=True)
+class Event:
+    line: int
+    kind: str
+    value: Any
+    t: float | None
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("script", metavar="SCRIPT.jsonl", help="events, one JSON object a line")
+    p.add_argument("--scene", default=None, metavar="FILE", help="scene file (default: scenes/workbench.json)")
+    p.add_argument("--result", default=None, metavar="OUT.json", help="write the result document here (default: stdout)")
+    p.add_argument("--export", default=None, metavar="TASK.json", help="write the taught task here")
+    p.add_argument("--broker", default=None, metavar="mqtt://HOST:PORT", help="use a robot behind this MQTT broker")
+    p.add_argument("--cell", default="cell1", metavar="NAME", help="the robot cell on the broker (with --broker)")
+
+
+def parse_script(text: str) -> list[Event]:
+    """Every line checked before anything runs."""
+    events = []
+    for n, raw in enumerate(text.splitlines(), start=1):
+        if not raw.strip():
+            continue
+        events.append(parse_line(raw, n))
+    return events
+
+
+def parse_line(raw: str, n: int) -> Event:
+    try:
+        obj = json.loads(raw)
+    except json.JSONDecodeError as exc:
+        raise ScriptError(f"line {n}: not valid JSON ({exc.msg})") from None
+    if not isinstance(obj, dict):
+        raise ScriptError(f"line {n}: must be a JSON object, e.g. {{\"say\": \"pick the cube\"}}")
+    kinds = [k for k in EVENT_KEYS if k in obj]
+    unknown = [k for k in obj if k not in EVENT_KEYS and k != "t"]
+    if unknown:
+        raise ScriptError(f"line {n}: unknown key {unknown[0]!r} (expected one of {', '.join(EVENT_KEYS)}, and 't')")
+    if len(kinds) != 1:
+        raise ScriptError(f"line {n}: needs exactly one of {', '.join(EVENT_KEYS)}")
+    kind = kinds[0]
+    t = obj.get("t")
+    if t is not None and (not _number(t) or t < 0):
+        raise ScriptError(f"line {n}: 't' must be a non-negative number of seconds")
+    return Event(n, kind, _check_value(kind, obj[kind], n), None if t is None else float(t))
+
+
+def _check_value(kind: str, v: Any, n: int) -> Any:
+    if kind == "say" and not isinstance(v, str):
+        raise ScriptError(f"line {n}: 'say' must be a string")
+    if kind == "confirm" and not isinstance(v, bool):
+        raise ScriptError(f"line {n}: 'confirm' must be true or false")
+    if kind == "wait" and (not _number(v) or v < 0 or v > 3600):
+        raise ScriptError(f"line {n}: 'wait' must be a number of seconds from 0 to 3600")
+    if kind == "point":
+        return _check_point(v, n)
+    if kind == "guide":
+        try:
+            return Pose.from_json(v)
+        except ValueError as exc:
+            raise ScriptError(f"line {n}: 'guide' {exc}") from None
+    return v
+
+
+def _check_point(v: Any, n: int) -> Any:
+    if isinstance(v, str) and v:
+        return v
+    if isinstance(v, dict) and set(v) == {"at"} and _vec3(v["at"]):
+        return v
+    if isinstance(v, dict) and set(v) == {"origin", "direction"} and _vec3(v["origin"]) and _vec3(v["direction"]):
+        if sum(c * c for c in v["direction"]) < 1e-12:
+            raise ScriptError(f"line {n}: 'point' direction must not be zero")
+        return v
+    raise ScriptError(f"line {n}: 'point' must be a twin id, {{\"at\": [x,y,z]}} or {{\"origin\": [x,y,z], \"direction\": [x,y,z]}}")
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and v == v and abs(v) != float("inf")
+
+
+def _vec3(v: Any) -> bool:
+    return isinstance(v, list) and len(v) == 3 and all(_number(c) for c in v)
+
+
+def play(session: Any, events: list[Event]) -> None:
+    """Play events on the session's clock (see the module docstring for timing)."""
+    for ev in events:
+        if ev.t is not None:
+            _advance_to(session, ev.t)
+        else:
+            _settle(session)
+            session.advance(SETTLE_GAP)
+        apply(session, ev)
+    _settle(session)
+    session.advance(session.window.after + STEP)  # let held words and lone gestures resolve
+    _settle(session)
+
+
+def apply(session: Any, ev: Event) -> None:
+    if ev.kind == "say":
+        session.say(ev.value)
+    elif ev.kind == "point":
+        session.point(ev.value)
+    elif ev.kind == "confirm":
+        session.confirm(ev.value)
+    elif ev.kind == "guide":
+        session.guide(ev.value)
+    elif ev.kind == "wait":
+        session.advance(float(ev.value))
+
+
+def _advance_to(session: Any, t: float) -> None:
+    while session.clock + 1e-9 < t:
+        session.advance(min(STEP, t - session.clock))
+
+
+def _settle(session: Any) -> None:
+    waited = 0.0
+    while session.busy and waited < MAX_SETTLE:
+        session.advance(STEP)
+        waited += STEP
+
+
+def run(args: argparse.Namespace) -> int:
+    from studio.sim.cli import load_scene_or_exit
+
+    try:
+        text = Path(args.script).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        print(f"error: cannot read {args.script}: {exc}", file=sys.stderr)
+        return 2
+    try:
+        events = parse_script(text)
+    except ScriptError as exc:
+        print(f"error: {args.script}: {exc}", file=sys.stderr)
+        return 2
+    scene = load_scene_or_exit(args.scene)
+    robot = None
+    if args.broker:
+        from studio.remote.client import connect_robot
+
+        try:
+            robot = connect_robot(args.broker, args.cell)
+        except Exception as exc:  # noqa: BLE001 - one clear line for any connection problem
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    from studio.session import Session
+
+    session = Session(scene, robot=robot)
+    try:
+        play(session, events)
+        result = session.result_json()
+    finally:
+        session.robot.close()  # type: ignore[union-attr]
+    doc = json.dumps(result, indent=2)
+    if args.result:
+        Path(args.result).write_text(doc)
+    else:
+        print(doc)
+    if args.export:
+        if result["task"] is None:
+            print("warning: nothing to export: the task has no object and destination yet", file=sys.stderr)
+        else:
+            Path(args.export).write_text(json.dumps(result["task"], indent=2))
+    return 0

@@ -1,0 +1,75 @@
+"""What the robot says: one place for every sentence, so tone stays consistent.
+
+The paper's Confirm state "generates an utterance matching a human's previous
+interaction"; these functions turn model effects into such utterances.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from studio.scene import Scene
+
+HELP = (
+    "Tell me what to pick and where to put it, e.g. 'pick the red cube and put it in the box', "
+    "or point at things and say 'pick this' / 'put it there'. Answer yes or no when I ask. "
+    "You can also say 'grip it gently', 'lift it 30 cm', 'drop it in', 'go', 'stop', 'undo', "
+    "'start over' or 'what do you know?'."
+)
+
+
+def describe(scene: Scene, value: Any) -> str:
+    """A twin as a person would name it: 'the red cube', 'you' for a hand-over."""
+    if value is None:
+        return "nothing"
+    twin_id = getattr(value, "twin", value)
+    if twin_id == "person":
+        return "you"
+    if not isinstance(twin_id, str) or not scene.has(twin_id):
+        return str(value)
+    t = scene.twin(twin_id)
+    same_name = [o for o in scene.twins if o.name == t.name]
+    colour = f"{t.color} " if t.color and len(same_name) > 1 else ""
+    where = " (that spot)" if getattr(value, "point", None) is not None else ""
+    return f"the {colour}{t.name}{where}"
+
+
+def confirm_question(scene: Scene, param: str, value: Any) -> str:
+    if param == "object":
+        return f"Do you mean {describe(scene, value)}?"
+    if value == "person":
+        return "Shall I hand it over to you?"
+    return f"Should it go {preposition(scene, value)} {describe(scene, value)}?"
+
+
+def preposition(scene: Scene, value: Any) -> str:
+    twin_id = getattr(value, "twin", value)
+    if isinstance(twin_id, str) and scene.has(twin_id) and scene.twin(twin_id).container:
+        return "into"
+    return "onto"
+
+
+def request(param: str, after_drop: bool = False) -> str:
+    if after_drop:
+        return "I dropped it! Show me where it is now (point at it or name it), then say go."
+    if param == "object":
+        return "Which object should I pick? Point at it or tell me."
+    if param == "destination":
+        return "Where should I put it?"
+    return f"What {param} should I use?"
+
+
+def ready(scene: Scene, memory: Mapping[str, Any]) -> str:
+    obj, dest = memory.get("object"), memory.get("destination")
+    release = memory.get("release") or "place"
+    verb = "drop it" if release == "drop" else "place it"
+    if dest == "person":
+        return f"I'll pick up {describe(scene, obj)} and hand it to you. Say go when you're ready."
+    return f"I'll pick up {describe(scene, obj)} and {verb} {preposition(scene, dest)} {describe(scene, dest)}. Say go when you're ready."
+
+
+def not_understood(text: str) -> str:
+    if not text.strip():
+        return "I didn't catch anything. Say 'help' to hear what I understand."
+    return "Sorry, I didn't understand that. Say 'help' to hear what I understand."

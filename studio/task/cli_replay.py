@@ -1,0 +1,108 @@
+"""``studio replay TASK.json``: run a taught task in the simulation.
+
+``--move ID=X,Y[,YAW]`` relocates twins first; since Pregrasp, Grasp and
+Postgrasp are stored relative to the object, the grasp follows the object.
+Prints the same outcome JSON as ``studio pick``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import warnings
+
+from studio.scene import Scene
+from studio.task.model import Param, value
+from studio.task.taskfile import SurfacePoint, TaskFileError, TaughtTask, load_task
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("task", metavar="TASK.json", help="a taught task (teachin-task/1)")
+    p.add_argument("--scene", default=None, metavar="FILE", help="scene file (default: the scene the task names)")
+    p.add_argument("--move", action="append", default=[], metavar="ID=X,Y[,YAW]", help="move a twin before running (metres, degrees); repeatable")
+
+
+def parse_move(spec: str, scene: Scene) -> tuple[str, float, float, float | None]:
+    """'red_cube=0.6,0.1,45' -> ('red_cube', 0.6, 0.1, 45.0); ValueError with a reason."""
+    if "=" not in spec:
+        raise ValueError(f"--move {spec!r}: expected ID=X,Y[,YAW]")
+    twin_id, coords = spec.split("=", 1)
+    if not scene.has(twin_id):
+        raise ValueError(f"--move: unknown twin '{twin_id}'; known: {', '.join(scene.ids)}")
+    try:
+        nums = [float(c) for c in coords.split(",")]
+    except ValueError:
+        raise ValueError(f"--move {spec!r}: X, Y and YAW must be numbers") from None
+    if len(nums) not in (2, 3) or not all(math.isfinite(n) for n in nums):
+        raise ValueError(f"--move {spec!r}: expected ID=X,Y[,YAW]")
+    return twin_id, nums[0], nums[1], nums[2] if len(nums) == 3 else None
+
+
+def move_twin(robot, twin_id: str, x: float, y: float, yaw_deg: float | None) -> None:
+    """Relocate a twin in the simulation (kept on its current height)."""
+    from studio.pose import Pose
+
+    w = robot.world
+    tb = w.bodies[twin_id]
+    cur = w.twin_pose(twin_id)
+    yaw = math.radians(yaw_deg if yaw_deg is not None else tb.twin.yaw)
+    new_twin = Pose.from_xyz_yaw((x, y, cur.position[2]), yaw)
+    body = new_twin.compose(tb.body_to_twin.inverse())
+    wq, xq, yq, zq = body.wxyz
+    w.client.resetBasePositionAndOrientation(tb.body, body.position, [xq, yq, zq, wq])
+
+
+def run(args: argparse.Namespace) -> int:
+    from studio.sim.cli import load_scene_or_exit
+
+    scene = load_scene_or_exit(args.scene) if args.scene else None
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            task = load_task(args.task, scene)
+        for w in caught:
+            print(f"warning: {w.message}", file=sys.stderr)
+    except TaskFileError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if scene is None:
+        from studio.paths import SCENES_DIR
+
+        scene = load_scene_or_exit(str(SCENES_DIR / f"{task.scene_name}.json"))
+    try:
+        moves = [parse_move(m, scene) for m in args.move]
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    from studio.sim.robot import SimRobot
+    from studio.task.plan import Execution, run_blocking
+
+    robot = SimRobot(scene)
+    try:
+        for m in moves:
+            move_twin(robot, *m)
+        robot.advance(0.5)
+        outcome = run_blocking(robot, Execution(robot, scene, pick_place_of(task, scene, robot)))
+    finally:
+        robot.close()
+    print(json.dumps(outcome.to_json()))
+    return 0 if outcome.status == "success" else 1
+
+
+def pick_place_of(task: TaughtTask, scene: Scene, robot):
+    """The concrete :class:`PickPlace` of a taught task (defaults filled from the scene)."""
+    from studio.task.plan import Destination, PickPlace
+
+    state = task.to_state(scene)
+    v = {p: value(state, p) for p in Param}
+    dest = v[Param.D]
+    if isinstance(dest, SurfacePoint):
+        destination = Destination(dest.twin, robot.object_pose(dest.twin).compose(__import__("studio.pose", fromlist=["Pose"]).Pose(dest.point)).position)
+    else:
+        destination = Destination(str(dest))
+    return PickPlace(
+        object=v[Param.O], pregrasp=v[Param.PRE], grasp=v[Param.G], postgrasp=v[Param.POST],
+        force=float(v[Param.F]), destination=destination, release=str(v[Param.R]),
+    )  # fmt: skip
