@@ -34,6 +34,9 @@ from studio.robot import Command, CommandResult, RobotState
 log = logging.getLogger("studio.remote")
 
 DEFAULT_TIMEOUT = 5.0
+#: How long pending commands wait for a robot that went offline to come back as the same
+#: session (a broker restart also fires its last will); then they are ``offline``.
+OFFLINE_GRACE = 1.5
 _NO_STATE = RobotState((0.0,) * 6, Pose((0.0, 0.0, 0.0)), 0.0, False, None, False, online=False)
 
 
@@ -45,7 +48,7 @@ class RobotUnavailable(RuntimeError):
 class _Pending:
     local_id: str
     kind: str
-    body: dict[str, Any]
+    payload: bytes  # as sent: a resend after a broker outage is the same message
     session: str | None
     deadline: float
 
@@ -75,6 +78,8 @@ class MqttRobot:
         self._objects: dict[str, tuple[Pose, str | None]] = {}
         self._robot_session: str | None = None
         self._robot_online = False
+        self._offline_since: float | None = None
+        self._offline_reason = ""
         self._events: deque[dict[str, Any]] = deque(maxlen=1000)
         self.ignored = 0  # duplicate, stale or foreign messages ignored (diagnostics, tests)
         t = self.topics
@@ -100,9 +105,9 @@ class MqttRobot:
                 return command.id
             wire_id = f"{self.client}:{command.id}"
             body = command_body(command, wire_id, self.client)
+            payload = self.link.publish("command", self.topics.of("command"), body)
             deadline = time.monotonic() + self.timeout
-            self._pending[wire_id] = _Pending(command.id, command.kind, body, self._robot_session, deadline)
-            self.link.publish("command", self.topics.of("command"), body)
+            self._pending[wire_id] = _Pending(command.id, command.kind, payload, self._robot_session, deadline)
         return command.id
 
     def advance(self, seconds: float) -> None:
@@ -179,16 +184,16 @@ class MqttRobot:
             self.ignored += 1
             return
         if not online:
-            self._robot_online = False
-            self._fail_pending("offline", f"the robot of cell '{self.cell}' went offline ({data['state']})")
+            self._robot_online, self._offline_since = False, time.monotonic()
+            self._offline_reason = data["state"]
             return
         if session != self._robot_session:
             self._fail_pending("offline", f"the robot of cell '{self.cell}' restarted; the command was lost")
             self._robot_session, self._state_seq, self._event_seq = session, -1, -1
-        was, self._robot_online = self._robot_online, True
+        was, self._robot_online, self._offline_since = self._robot_online, True, None
         if not was:  # back after a broker outage: resend, the robot answers duplicates from memory
             for pending in self._pending.values():
-                self.link.publish("command", self.topics.of("command"), pending.body)
+                self.link.republish("command", self.topics.of("command"), pending.payload)
 
     def _on_state(self, data: dict[str, Any]) -> None:
         if not self._fresh_state(data):
@@ -232,8 +237,13 @@ class MqttRobot:
 
     # ----- time-outs, queries, helpers ----------------------------------------------------------
     def _expire(self) -> None:
-        """Commands without a sign of life for ``timeout``: a clear ``timeout`` result each."""
+        """Commands without a sign of life for ``timeout``: a clear ``timeout`` result each;
+        all of them ``offline`` once the robot has been gone for :data:`OFFLINE_GRACE`."""
         now = time.monotonic()
+        if self._offline_since is not None and now - self._offline_since > OFFLINE_GRACE:
+            self._offline_since = None
+            why = f"the robot of cell '{self.cell}' went offline ({self._offline_reason})"
+            self._fail_pending("offline", why)
         for wire_id, pending in list(self._pending.items()):
             if pending.deadline > now:
                 continue

@@ -92,12 +92,15 @@ class Link:
     def next_seq(self) -> int:
         return next(self._seq)
 
-    def publish(self, kind: str, topic: str, body: dict[str, Any], retain: bool = False) -> None:
-        """Send one message (QoS by kind); while disconnected paho queues QoS 1 messages."""
-        self._mqtt.publish(topic, encode(body, self.next_seq()), qos=QOS[kind], retain=retain)
+    def publish(self, kind: str, topic: str, body: dict[str, Any], retain: bool = False) -> bytes:
+        """Send one message (QoS by kind) and return its bytes; paho queues QoS 1 while offline."""
+        payload = encode(body, self.next_seq())
+        self.republish(kind, topic, payload, retain)
+        return payload
 
-    def publish_raw(self, topic: str, payload: bytes, qos: int = 1) -> None:
-        self._mqtt.publish(topic, payload, qos=qos)
+    def republish(self, kind: str, topic: str, payload: bytes, retain: bool = False) -> None:
+        """Send a message again byte for byte (same seq), as an answer to a duplicate."""
+        self._mqtt.publish(topic, payload, qos=QOS[kind], retain=retain)
 
     # ----- paho callbacks (network thread) ---------------------------------------
     def _on_connect(self, client: mqtt.Client, _u: Any, _f: Any, reason: Any, _p: Any) -> None:

@@ -68,7 +68,7 @@ class RobotServer:
         self.session = uuid.uuid4().hex[:12]
         self.scene_info = scene_info
         self._inbox: queue.SimpleQueue[tuple[str, str, dict[str, Any]]] = queue.SimpleQueue()
-        self._results: OrderedDict[str, dict[str, Any]] = OrderedDict()
+        self._results: OrderedDict[str, bytes] = OrderedDict()  # wire id -> the result as sent
         self._active: dict[str, _Active] = {}
         self._stop_ids = itertools.count(1)
         self._prev: RobotState | None = None
@@ -169,7 +169,7 @@ class RobotServer:
     def _on_command(self, data: dict[str, Any]) -> None:
         wire_id = data["id"]
         if wire_id in self._results:  # a duplicate: the same answer again, nothing re-run
-            self.link.publish("result", self.topics.of("result"), self._results[wire_id])
+            self.link.republish("result", self.topics.of("result"), self._results[wire_id])
             return
         if wire_id in self._active:
             return  # already running; its one result follows
@@ -220,10 +220,9 @@ class RobotServer:
         active = self._active.pop(wire_id, None)
         state = self._state_body(self.robot.state(), with_objects=True)
         body = result_body(CommandResult(wire_id, res.status, res.message, res.held), self.session, state)
-        self._results[wire_id] = body
+        self._results[wire_id] = self.link.publish("result", self.topics.of("result"), body)
         while len(self._results) > RESULTS_KEPT:
             self._results.popitem(last=False)
-        self.link.publish("result", self.topics.of("result"), body)
         kind = active.command.kind if active else None
         event = _event_for_result(kind, res.status)
         if event:
