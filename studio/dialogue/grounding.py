@@ -187,6 +187,8 @@ class Grounder:
                    and self._satisfies(desc.relation or "", self.position(i, pos), anchors, anchor_ids, i)}
         if not fitting:
             return scores if desc.relation in ("near", "far") else {i: s * RELAXED for i, s in scores.items()}
+        if desc.relation == "in":
+            return fitting
         dist = {i: min(_dist(self.position(i, pos), a) for a in anchors) for i in fitting}
         sign = -1.0 if desc.relation == "far" else 1.0
         best = min(sign * d for d in dist.values())

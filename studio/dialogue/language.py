@@ -97,6 +97,8 @@ class LanguageModel:
         """The understanding of one utterance; ``positions`` are the twins' current positions."""
         try:
             tokens = self.vocabulary.repair(tokenize(text))
+            if self.vocabulary.foreign(tokens):
+                return Understanding("unknown", text=text)
             return self._understand(tokens, text if isinstance(text, str) else "", positions)
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):  # never let a turn die
             return Understanding("unknown", text=text if isinstance(text, str) else "")
@@ -104,10 +106,10 @@ class LanguageModel:
     # ----------------------------------------------------------------- steps
     def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
         label, tokens = take_pose_label(tokens)
-        core = remove_phrases(tokens, lx.FILLERS, self._keep)
+        core = _handover_requests(remove_phrases(tokens, lx.FILLERS, self._keep))
         words = tuple(t for t in core if t not in _PUNCT)
         if not label:
-            covered = self._covering(words) or self._covering(tuple(t for t in tokens if t not in _PUNCT))
+            covered = self._covering(tuple(t for t in tokens if t not in _PUNCT)) or self._covering(words)
             if covered:
                 return Understanding(covered, text=text)
         polarity, rest = _polarity(core)
@@ -121,6 +123,8 @@ class LanguageModel:
         force = force if force is not None else soft_force
         roles = self.roles.roles(rest, confirming=polarity == "confirm")
         obj = self._reference(roles.object, "object", positions)
+        if obj is not None and not roles.verbs and roles.object is not None and roles.object.unknown_head:
+            obj = None  # "the weather": a phrase about nothing here, and no command to go with it
         dest = _person(roles.person) if roles.person else self._reference(roles.destination, "destination", positions)
         rejected = self._reference(roles.rejected, "object", positions) if roles.rejected else None
         slots = (obj, dest, release, force, lift, approach, label)
@@ -234,6 +238,15 @@ def _polarity(core: list[str]) -> tuple[str | None, list[str]]:
     if found:
         return None, after(found)
     return None, core
+
+
+def _handover_requests(tokens: list[str]) -> list[str]:
+    """'can I have the ball' -> 'give me the ball'."""
+    for i in range(len(tokens)):
+        found = match_at(tokens, i, lx.HANDOVER_REQUESTS)
+        if found:
+            return tokens[:i] + ["give", "me"] + tokens[i + len(found) :]
+    return tokens
 
 
 def _command_table() -> dict[tuple[str, ...], str]:

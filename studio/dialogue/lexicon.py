@@ -24,7 +24,7 @@ FILLERS = phrases(
     "so", "well", "actually", "basically", "alright", "all right", "could you", "can you", "would you",
     "will you", "would you mind", "could you please", "can you please", "i want you to", "i would like you to",
     "i need you to", "i d like you to", "i would like to", "be so kind and", "be so kind as to", "go and",
-    "try to", "for me", "quickly", "for me please", "if you can", "if you could",
+    "try to", "quickly", "if you can", "if you could",
     "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "and then", "ok so",
     "okay so", "right away", "real quick", "mate", "buddy", "now then", "i think", "i guess", "again",
 )
@@ -66,7 +66,7 @@ COMMANDS: dict[str, tuple[Phrase, ...]] = {
         "undo", "undo that", "forget that", "scratch that", "take that back", "go back", "never mind",
         "cancel that", "revert", "revert that", "delete that", "remove that", "undo the last", "undo last",
         "undo the last step", "forget the last", "forget the last one", "forget what i just said",
-        "that was a mistake", "back", "step back", "one step back", "ignore that", "disregard that",
+        "that was a mistake", "forget it", "back", "step back", "one step back", "ignore that", "disregard that",
         "strike that", "not what i meant", "undo it", "delete the last",
     ),
     "status": phrases(
@@ -106,7 +106,7 @@ PICK_VERBS = frozenset(
 #: Verbs that move the Object to a Destination (the noun phrase after them is still the Object).
 PLACE_VERBS = frozenset(
     "put place set lay drop move bring carry transfer deliver toss throw dump stack load insert stick store "
-    "leave deposit release return position lower shift slide relocate transport pop chuck drag haul".split()
+    "leave deposit release return position lower shift slide relocate transport pop chuck drag haul let".split()
 )
 #: Verbs of hand-over: "give me X", "hand it over" give the person as Destination.
 GIVE_VERBS = frozenset("give hand pass bring fetch get".split())
@@ -142,6 +142,9 @@ PLACE_DEIXIS = phrases("here", "there", "over there", "over here", "right there"
                        "this location", "that location", "down there", "down here", "in there", "in here")
 #: Generic heads: "the red one", "that thing".
 GENERIC_HEADS = frozenset("one ones thing things object objects item items piece stuff toy".split())
+#: Asking for a thing for oneself: read as "give me" ("can I have the ball?").
+HANDOVER_REQUESTS = phrases("can i have", "could i have", "may i have", "can i get", "could i get", "may i get",
+                            "i would like", "i would like to have", "can you give me", "i want to have")
 #: The person as a Destination.
 PERSON_WORDS = phrases("me", "myself", "my hand", "my hands", "us", "the person", "the human", "the user",
                        "the operator", "him", "her")

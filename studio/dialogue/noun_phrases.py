@@ -217,7 +217,7 @@ class RoleReader:
                 expect, i = None, i + len(person)
                 continue
             if t in _VERBS:
-                last_verb, expect, i = t, "object", i + 1
+                last_verb, expect, negate, i = t, "object", False, i + 1
                 r.verbs.append(t)
                 continue
             prep = match_at(tokens, i, lx.DEST_PREPS)

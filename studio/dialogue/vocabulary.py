@@ -100,6 +100,12 @@ class Vocabulary:
             return tokens
         return [self.correct(t) if t in unknown else t for t in tokens]
 
+    def foreign(self, tokens: list[str]) -> bool:
+        """Mostly words no English command or this scene uses: another language, or noise."""
+        words = [t for t in tokens if t[:1].isalpha()]
+        unknown = sum(1 for t in words if t not in self.known)
+        return len(words) >= 3 and unknown * 2 > len(words)
+
     def correct(self, token: str) -> str:
         """The nearest known word within a small edit distance, else the token itself."""
         if token in self._corrections:
