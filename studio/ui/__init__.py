@@ -1,0 +1,4 @@
+"""The viser browser studio: 3D view, pointing beam, panels and guided-arm gizmo over one Session.
+
+``studio serve`` (:mod:`studio.ui.cli`) builds a :class:`studio.ui.app.StudioApp`.
+"""

@@ -1,0 +1,365 @@
+"""``StudioApp``: the browser studio wired to one :class:`studio.session.Session`.
+
+Data flows one way. Browser events (typing, clicks, Yes/No, drags, uploads) are
+*forwarded* into an ordered input queue; one worker thread feeds them to the
+session under its lock, so inputs from several browsers arrive in the order they
+happened. Two more threads run time: the *clock* advances the session at 60 Hz,
+paced to the wall clock, and the *streamer* takes a snapshot of the session and
+pushes to the browsers only what changed (robot joints, twin poses, panels,
+notifications, ghosts) and autosaves the taught task after every change.
+
+No callback here decides anything about the dialogue or the task: that is the
+session's job.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import queue
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+from studio.pose import Pose
+from studio.robot import RobotState
+from studio.ui.gizmo import GuidedArmGizmo
+from studio.ui.panels import PanelModel, Panels, panel_model
+from studio.ui.pointing_beam import PointingBeam, ray_hit
+from studio.ui.view import CellView
+
+log = logging.getLogger(__name__)
+
+CLOCK_HZ = 60.0
+STREAM_HZ = 40.0
+#: A stalled loop (a busy machine) never makes the simulation jump more than this.
+MAX_STEP_S = 0.1
+NOTIFY_SECONDS = 6.0
+#: While only the progress changes (an execution), the panels refresh at most this often.
+PANEL_HZ = 15.0
+
+
+class InputQueue:
+    """Session inputs in arrival order, executed one at a time by a single worker thread."""
+
+    def __init__(self, lock: Any) -> None:
+        self._lock = lock
+        self._queue: queue.Queue[Callable[[], None] | None] = queue.Queue()
+        self._thread = threading.Thread(target=self._work, name="studio-inputs", daemon=True)
+        self._thread.start()
+
+    def put(self, action: Callable[[], None]) -> None:
+        self._queue.put(action)
+
+    def join(self) -> None:
+        """Wait until every input queued so far has reached the session (tests, benches)."""
+        self._queue.join()
+
+    def close(self) -> None:
+        self._queue.put(None)
+
+    def _work(self) -> None:
+        while (action := self._queue.get()) is not None:
+            try:
+                with self._lock:
+                    action()
+            except Exception:  # noqa: BLE001 - one bad input must not stop the studio
+                log.error("input failed:\n%s", traceback.format_exc())
+            finally:
+                self._queue.task_done()
+        self._queue.task_done()
+
+
+@dataclass
+class Snapshot:
+    """Everything the browsers show, read from the session in one go under its lock."""
+
+    revision: int
+    robot: RobotState
+    twins: dict[str, Pose]
+    highlighted: str | None
+    taught: dict[str, Pose] | None = None
+    panels: PanelModel | None = None
+    new_robot_turns: list[str] = field(default_factory=list)
+
+
+@dataclass
+class StreamStats:
+    """Counters for the bench: how often poses were actually pushed."""
+
+    ticks: int = 0
+    robot_updates: int = 0
+    twin_updates: int = 0
+    panel_updates: int = 0
+    update_times: deque[float] = field(default_factory=lambda: deque(maxlen=4096))
+
+
+class Autosave:
+    """Write the taught task to ``path`` whenever what was taught changed (atomically, by the session)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self._last: str | None = None
+
+    def maybe_save(self, session: Any) -> bool:
+        key = json.dumps(
+            [session.params_json(), session.provenance_json()], sort_keys=True, default=str
+        )
+        if key == self._last:
+            return False
+        session.save_autosave(self.path)
+        self._last = key
+        return True
+
+
+class StudioApp:
+    """The studio: 3D view, pointing beam, gizmo and panels over one session."""
+
+    def __init__(
+        self,
+        session: Any,
+        server: viser.ViserServer,
+        autosave: Path | None = None,
+        urdf: Any = None,
+    ) -> None:
+        self.session = session
+        self.server = server
+        scene = session.scene
+        with session.lock:
+            robot = session.robot_state()
+            self._twins = session.twin_poses()
+        self.view = CellView(server, scene, urdf)
+        self.beam = PointingBeam(server, scene)
+        self.panels = Panels(server, f"Teach-in Studio · {scene.name}")
+        self.gizmo = GuidedArmGizmo(server, robot.tcp, self.guide)
+        self.autosave = Autosave(autosave) if autosave else None
+        self.inputs = InputQueue(session.lock)
+        self.stats = StreamStats()
+        self._published_revision: int | None = None
+        self._panels_at = 0.0
+        self._notified_turns = len(session.transcript)
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._wire()
+        self.publish()
+
+    # ----- wiring: callbacks only forward -----------------------------------
+    def _wire(self) -> None:
+        p, s = self.panels, self.session
+        forward = self._forward
+        p.send.on_click(forward(lambda e: self.send_command()))
+        p.command_form.on_submit(forward(lambda e: self.send_command()))
+        p.yes.on_click(forward(lambda e: self.inputs.put(lambda: s.confirm(True))))
+        p.no.on_click(forward(lambda e: self.inputs.put(lambda: s.confirm(False))))
+        p.run.on_click(forward(lambda e: self.inputs.put(s.run_task)))
+        p.stop.on_click(forward(lambda e: self.inputs.put(s.stop)))
+        p.reset.on_click(forward(lambda e: self.inputs.put(s.reset)))
+        p.teach_pose.on_click(forward(lambda e: self.teach_pose(e.target.value)))
+        p.export_task.on_click(forward(lambda e: self.download(e.client, "task")))
+        p.export_chart.on_click(forward(lambda e: self.download(e.client, "statechart")))
+        p.import_task.on_upload(
+            forward(lambda e: self.import_file(e.client, e.target.value.content))
+        )
+        self.server.scene.on_click()(self._on_scene_click)
+
+    @staticmethod
+    def _forward(action: Callable[[Any], None]) -> Callable[[Any], Any]:
+        """An ``async`` callback: viser runs those in order on its event loop (plain ones in a pool)."""
+
+        async def callback(event: Any) -> None:
+            action(event)
+
+        return callback
+
+    async def _on_scene_click(self, event: viser.SceneClickEvent) -> None:
+        self.point_ray(event.ray_origin, event.ray_direction)
+
+    # ----- inputs -------------------------------------------------------------
+    def send_command(self) -> None:
+        """The Command box's text goes to the session; the box is cleared for the next one."""
+        text = self.panels.command.value
+        if not text.strip():
+            return
+        self.panels.command.value = ""
+        self.inputs.put(lambda: self.session.say(text))
+
+    def teach_pose(self, label: str) -> None:
+        self.inputs.put(lambda: self.session.teach_current_pose(label))
+
+    def point_ray(self, origin: Any, direction: Any) -> np.ndarray | None:
+        """Show the beam where the ray hits and give the session the ray (it resolves the target)."""
+        o, d = np.asarray(origin, float), np.asarray(direction, float)
+        hit = ray_hit(o, d, self.session.scene, self._twins)
+        if hit is not None:
+            self.beam.show(hit)
+        ray = {"origin": o.tolist(), "direction": d.tolist()}
+        self.inputs.put(lambda: self.session.point(ray))
+        return hit
+
+    def guide(self, pose: Pose, phase: str) -> None:
+        """The gizmo moved: the session runs the IK (the arm follows or says it cannot)."""
+        if phase == "start":
+            return
+        self.inputs.put(lambda: self.session.guide(pose))
+
+    def download(self, client: viser.ClientHandle | None, kind: str) -> bytes | None:
+        """Export the taught task or its state chart as a file download in the browser that asked."""
+        data = self.export_bytes(kind)
+        if data is None:
+            self._tell(
+                client,
+                "Nothing to export yet",
+                "Teach an object and a destination first.",
+                "yellow",
+            )
+            return None
+        name = f"{self.session.scene.name}-{'task' if kind == 'task' else 'statechart'}.json"
+        if client is not None:
+            client.send_file_download(name, data, save_immediately=True)
+        self.panels.say_files(f"Exported `{name}` ({len(data)} bytes).")
+        return data
+
+    def export_bytes(self, kind: str) -> bytes | None:
+        with self.session.lock:
+            doc = (
+                self.session.export_task_json()
+                if kind == "task"
+                else self.session.export_statechart_json()
+            )
+        return None if doc is None else (json.dumps(doc, indent=2) + "\n").encode()
+
+    def import_file(self, client: viser.ClientHandle | None, content: bytes) -> None:
+        """An uploaded task file, validated by the session; a bad one changes nothing and says why."""
+        self.inputs.put(lambda: self._import(client, content))
+
+    def _import(self, client: viser.ClientHandle | None, content: bytes) -> None:
+        from studio.task.taskfile import TaskFileError
+
+        try:
+            self.session.import_task_text(content.decode("utf-8", errors="replace"))
+        except TaskFileError as exc:
+            self.panels.say_files(f"**Import failed**, nothing changed:\n\n{exc}")
+            self._tell(client, "Import failed", str(exc), "red")
+            return
+        self.panels.say_files("Task imported.")
+
+    def _tell(self, client: viser.ClientHandle | None, title: str, body: str, color: str) -> None:
+        targets = [client] if client is not None else list(self.server.get_clients().values())
+        for c in targets:
+            c.add_notification(title, body, auto_close_seconds=NOTIFY_SECONDS, color=color)
+
+    # ----- output -------------------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        """Read the session once, under its lock; panels and ghosts only when it changed."""
+        s = self.session
+        with s.lock:
+            snap = Snapshot(s.revision, s.robot_state(), s.twin_poses(), s.highlighted)
+            if self._panels_due(snap.revision, len(s.transcript)):
+                snap.taught = s.taught_poses()
+                snap.panels = panel_model(s)
+                turns = s.transcript[self._notified_turns :]
+                snap.new_robot_turns = [t.text for t in turns if t.who == "robot"]
+                self._notified_turns = len(s.transcript)
+                if self.autosave is not None:
+                    self.autosave.maybe_save(s)
+        return snap
+
+    def _panels_due(self, revision: int, turns: int) -> bool:
+        """Changed, and either someone spoke (show it now) or the last refresh is old enough."""
+        if revision == self._published_revision:
+            return False
+        return turns != self._notified_turns or time.monotonic() - self._panels_at >= 1.0 / PANEL_HZ
+
+    def publish(self) -> Snapshot:
+        """One streamer tick: push what changed since the last one to every browser."""
+        snap = self.snapshot()
+        self._twins = snap.twins
+        st = self.stats
+        st.ticks += 1
+        if self.view.show_robot(snap.robot):
+            st.robot_updates += 1
+            st.update_times.append(time.monotonic())
+        st.twin_updates += self.view.show_twins(snap.twins)
+        self.gizmo.follow(snap.robot.tcp)
+        self.view.highlight(snap.highlighted)
+        self.beam.tick()
+        if snap.panels is not None:
+            self._show_changes(snap)
+        return snap
+
+    def _show_changes(self, snap: Snapshot) -> None:
+        assert snap.panels is not None
+        self.panels.show(snap.panels)
+        self.view.show_taught(snap.taught or {})
+        self.stats.panel_updates += 1
+        for text in snap.new_robot_turns:
+            self._tell(None, "Robot", text, "blue")
+        self._published_revision = snap.revision
+        self._panels_at = time.monotonic()
+
+    # ----- threads ------------------------------------------------------------
+    def start(self) -> None:
+        """Start the clock and the streamer (the input worker runs from construction)."""
+        self._threads = [
+            threading.Thread(
+                target=self._loop,
+                args=(CLOCK_HZ, self._tick_clock),
+                name="studio-clock",
+                daemon=True,
+            ),
+            threading.Thread(
+                target=self._loop, args=(STREAM_HZ, self.publish), name="studio-stream", daemon=True
+            ),
+        ]
+        self._last_clock = time.monotonic()
+        for t in self._threads:
+            t.start()
+
+    def _tick_clock(self) -> None:
+        now = time.monotonic()
+        dt = min(MAX_STEP_S, now - self._last_clock)
+        self._last_clock = now
+        if dt > 0:
+            with self.session.lock:
+                self.session.advance(dt)
+
+    def _loop(self, hz: float, tick: Callable[[], Any]) -> None:
+        period = 1.0 / hz
+        next_at = time.monotonic()
+        while not self._stop.is_set():
+            try:
+                tick()
+            except Exception:  # noqa: BLE001 - keep the studio alive; the log says what broke
+                log.error("%s failed:\n%s", threading.current_thread().name, traceback.format_exc())
+            next_at += period
+            delay = next_at - time.monotonic()
+            if delay < 0:
+                next_at = time.monotonic()  # fell behind: skip, never build a backlog
+            self._stop.wait(max(0.0, delay))
+
+    def settle(self) -> Snapshot:
+        """Let queued inputs reach the session, then publish (tests drive the app this way).
+
+        Callbacks are coroutines scheduled on viser's event loop, so first wait for
+        the loop to run everything scheduled before this call.
+        """
+        asyncio.run_coroutine_threadsafe(asyncio.sleep(0), self.server.get_event_loop()).result(
+            timeout=5
+        )
+        self.inputs.join()
+        return self.publish()
+
+    def close(self) -> None:
+        self._stop.set()
+        for t in self._threads:
+            t.join(timeout=2.0)
+        self.inputs.close()

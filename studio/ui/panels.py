@@ -1,0 +1,219 @@
+"""The studio's control panels: Teach (command, dialogue, Confirm, guiding), Task, Files.
+
+Two halves, kept apart on purpose:
+
+- :func:`panel_model` reads a session (under its lock) into a :class:`PanelModel`
+  of plain strings and numbers: all formatting, testable without a server;
+- :class:`Panels` owns the viser handles and shows a model, sending a handle
+  update only when its text changed.
+
+The panels hold no dialogue logic: their buttons are wired by
+:class:`studio.ui.app.StudioApp` to calls into the session.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+from viser.theme import TitlebarConfig
+
+LOG_TURNS = 8
+TEACH_POSE_LABELS = ("pregrasp", "grasp", "postgrasp", "destination")
+PARAM_ROWS = (
+    ("object", "O"), ("pregrasp", "Pre"), ("grasp", "G"), ("force", "F"),
+    ("postgrasp", "Post"), ("destination", "D"), ("release", "R"),
+)  # fmt: skip
+BRAND_RGB = (214, 60, 100)
+
+
+@dataclass(frozen=True)
+class PanelModel:
+    """What the panels show, as text: built from the session, shown by :class:`Panels`."""
+
+    status: str
+    log: str
+    confirm_visible: bool
+    confirm: str
+    task: str
+    model: str
+    progress: float | None
+    has_task: bool
+
+
+def panel_model(session: Any) -> PanelModel:
+    """Read everything the panels show from the session (call it holding ``session.lock``)."""
+    state = session.dialogue_state
+    progress = session.progress
+    return PanelModel(
+        status=status_markdown(state, session.prompt, session.execution_outcome),
+        log=log_markdown(session.transcript),
+        confirm_visible=state == "Confirm",
+        confirm=confirm_markdown(session.prompt, session.choices, session.scene),
+        task=task_markdown(session.params_json(), session.provenance_json()),
+        model=model_markdown(session.model_state_json(), state),
+        progress=progress,
+        has_task=session.export_task_json() is not None,
+    )
+
+
+def status_markdown(state: str, prompt: str, outcome: dict | None) -> str:
+    line = f"**{state}** · {prompt}"
+    if outcome and state in ("Done", "Request"):
+        line += f"\n\nLast run: *{outcome.get('status', '?')}* {outcome.get('message', '')}"
+    return line
+
+
+def log_markdown(transcript: list) -> str:
+    """The last turns, newest last, person and robot told apart."""
+    if not transcript:
+        return "*No turns yet. Type a command, or point at something in the scene.*"
+    lines = []
+    for turn in transcript[-LOG_TURNS:]:
+        who = "🧑 **You**" if turn.who == "user" else "🤖 **Robot**"
+        lines.append(f"{who}: {_escape(turn.text)}")
+    return "  \n".join(lines)
+
+
+def confirm_markdown(prompt: str, choices: list[str], scene: Any) -> str:
+    if not choices:
+        return f"**{_escape(prompt)}**"
+    names = [_twin_label(scene, c) for c in choices]
+    ranked = "\n".join(
+        f"{i}. {n}{'  ← this one?' if i == 1 else ''}" for i, n in enumerate(names, 1)
+    )
+    return f"**{_escape(prompt)}**\n\nCandidates, best first:\n\n{ranked}"
+
+
+def task_markdown(params: dict[str, Any], provenance: dict[str, Any]) -> str:
+    """The seven parameters of the paper with their values and the modality that taught each."""
+    rows = ["| | parameter | value | taught by |", "|---|---|---|---|"]
+    for name, symbol in PARAM_ROWS:
+        value = params.get(name)
+        modality = (provenance.get(name) or {}).get("modality", "") if value is not None else ""
+        rows.append(f"| {symbol} | {name} | {_short(value)} | {modality or '—'} |")
+    return "\n".join(rows)
+
+
+def model_markdown(model_state: dict[str, Any], dialogue_state: str) -> str:
+    memory = ", ".join(model_state.get("memory") or []) or "∅"
+    return (
+        f"S_a (arm): **{model_state.get('arm', '?')}** · "
+        f"S_g (gripper): **{model_state.get('gripper', '?')}**  \n"
+        f"S_m (memory): {memory}  \n"
+        f"Dialogue: **{dialogue_state}** · phase {model_state.get('phase', '?')}"
+    )
+
+
+def _short(value: Any) -> str:
+    """A parameter value in a table cell: poses as rounded positions, none as a dash."""
+    if value is None:
+        return "—"
+    if isinstance(value, dict) and "position" in value:
+        return "(" + ", ".join(f"{v:.3f}" for v in value["position"]) + ")"
+    if isinstance(value, dict):
+        inner = value.get("twin") or value.get("id") or value.get("on")
+        return _escape(str(inner)) if inner else _escape(str(value))[:40]
+    if isinstance(value, float):
+        return f"{value:g}"
+    return _escape(str(value))
+
+
+def _twin_label(scene: Any, twin_id: str) -> str:
+    if scene is not None and scene.has(twin_id):
+        t = scene.twin(twin_id)
+        return f"{t.color + ' ' if t.color else ''}{t.name} (`{twin_id}`)"
+    return f"`{twin_id}`"
+
+
+def _escape(text: str) -> str:
+    return text.replace("|", "\\|").replace("<", "&lt;")
+
+
+class Panels:
+    """The viser GUI: handles grouped in folders Teach / Task / Files."""
+
+    def __init__(self, server: viser.ViserServer, title: str) -> None:
+        gui = server.gui
+        gui.configure_theme(
+            titlebar_content=TitlebarConfig(buttons=(), image=None),
+            control_width="large",
+            show_share_button=False,
+            brand_color=BRAND_RGB,
+        )
+        self.header = gui.add_markdown(f"## {title}")
+        self.status = gui.add_markdown("")
+        self._build_teach(gui)
+        self._build_task(gui)
+        self._build_files(gui)
+        self._shown: dict[str, Any] = {}
+
+    def _build_teach(self, gui: viser.GuiApi) -> None:
+        with gui.add_folder("Teach"):
+            with gui.add_form(None) as self.command_form:
+                self.command = gui.add_text(
+                    "Command",
+                    "",
+                    hint="e.g. robot, could you pick this and place it inside the box",
+                )
+                self.send = gui.add_button("Send", icon=viser.Icon.SEND)
+            with gui.add_folder("Confirm", visible=False) as self.confirm_folder:
+                self.confirm_text = gui.add_markdown("")
+                self.yes = gui.add_button("Yes", color="green", icon=viser.Icon.CHECK)
+                self.no = gui.add_button("No", color="red", icon=viser.Icon.X)
+            self.log = gui.add_markdown("")
+            self.teach_pose = gui.add_button_group(
+                "Teach current pose as", options=TEACH_POSE_LABELS
+            )
+
+    def _build_task(self, gui: viser.GuiApi) -> None:
+        with gui.add_folder("Task"):
+            self.task = gui.add_markdown("")
+            self.model = gui.add_markdown("")
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.run = gui.add_button("Run task", color="green", icon=viser.Icon.PLAYER_PLAY)
+            self.stop = gui.add_button("Stop", color="red", icon=viser.Icon.PLAYER_STOP)
+
+    def _build_files(self, gui: viser.GuiApi) -> None:
+        with gui.add_folder("Files", expand_by_default=False):
+            self.export_task = gui.add_button("Export task", icon=viser.Icon.DOWNLOAD)
+            self.export_chart = gui.add_button("Export state chart", icon=viser.Icon.CHART_DOTS)
+            self.import_task = gui.add_upload_button(
+                "Import task", icon=viser.Icon.UPLOAD, mime_type="application/json"
+            )
+            self.files_status = gui.add_markdown("")
+            self.reset = gui.add_button("Reset", icon=viser.Icon.REFRESH)
+
+    def show(self, m: PanelModel) -> None:
+        """Update the handles whose content changed."""
+        self._set("status", self.status, m.status)
+        self._set("log", self.log, m.log)
+        self._set("confirm", self.confirm_text, m.confirm)
+        self._set("task", self.task, m.task)
+        self._set("model", self.model, m.model)
+        if self._shown.get("confirm_visible") != m.confirm_visible:
+            self.confirm_folder.visible = m.confirm_visible
+            self._shown["confirm_visible"] = m.confirm_visible
+        self._show_progress(m.progress)
+        if self._shown.get("has_task") != m.has_task:
+            self.export_task.disabled = self.export_chart.disabled = not m.has_task
+            self._shown["has_task"] = m.has_task
+
+    def _show_progress(self, progress: float | None) -> None:
+        value = None if progress is None else round(100.0 * max(0.0, min(1.0, progress)), 1)
+        if self._shown.get("progress", "unset") == value:
+            return
+        self.progress.visible = value is not None
+        if value is not None:
+            self.progress.value = value
+        self._shown["progress"] = value
+
+    def _set(self, key: str, handle: Any, content: str) -> None:
+        if self._shown.get(key) != content:
+            handle.content = content
+            self._shown[key] = content
+
+    def say_files(self, text: str) -> None:
+        """A line under the file buttons (import errors, what was exported)."""
+        self._set("files_status", self.files_status, text)
