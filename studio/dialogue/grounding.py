@@ -229,6 +229,13 @@ class Grounder:
         lx_, ly_ = dx * math.cos(yaw) + dy * math.sin(yaw), -dx * math.sin(yaw) + dy * math.cos(yaw)
         return abs(lx_) <= h.size[0] / 2 + 0.01 and abs(ly_) <= h.size[1] / 2 + 0.01
 
+    def support(self, twin_id: str, positions: Mapping[str, Vec3] | None = None) -> tuple[str, ...]:
+        """The surfaces under a twin, highest first (the table under the mug)."""
+        p = self.position(twin_id, positions or {})
+        under = [s for s in self.pools["destination"] if s != twin_id and self.twins[s].surface
+                 and self._inside(p, s) and self.twins[s].top_z <= p[2] + 1e-6]
+        return tuple(sorted(under, key=lambda s: -self.twins[s].top_z))
+
     def _rank(self, scores: dict[str, float]) -> Grounding:
         if not scores:
             return Grounding()

@@ -36,6 +36,7 @@ INTENTS = ("teach", "confirm", "reject", "execute", "stop", "undo", "reset", "st
 PERSON = "person"
 _PUNCT = frozenset(",.;!?")
 _JOINERS = frozenset({",", "and", ".", ";", "!"})
+_QUESTION_WORDS = frozenset("where what which why who how when whose is are does do".split())
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,9 @@ class Reference:
     role: str = "object"  # "object" | "destination"
     anaphoric: bool = False  # "it"/"them": without a gesture, the object already taught
     description: Description | None = field(default=None, compare=False, repr=False)
+    #: A Destination given by a landmark ("next to the mug"): (relation, landmark id); candidates are
+    #: the surfaces the landmark stands on, and the place is beside it.
+    beside: tuple[str, str] | None = None
 
     @property
     def best(self) -> str | None:
@@ -126,9 +130,12 @@ class LanguageModel:
         if obj is not None and not roles.verbs and roles.object is not None and roles.object.unknown_head:
             obj = None  # "the weather": a phrase about nothing here, and no command to go with it
         dest = _person(roles.person) if roles.person else self._reference(roles.destination, "destination", positions)
-        rejected = self._reference(roles.rejected, "object", positions) if roles.rejected else None
+        rejected = self._reference(roles.rejected, roles.rejected_role, positions) if roles.rejected else None
         slots = (obj, dest, release, force, lift, approach, label)
         intent = polarity or ("reject" if roles.other and obj is None else None)
+        if intent is None and words and words[0] in _QUESTION_WORDS and not roles.verbs:
+            intent = self._leading_command(words) or "unknown"  # "where is the duck?" asks, it does not teach
+            obj = dest = None
         if intent is None:
             if any(s is not None for s in slots) or roles.verbs:
                 intent = "reject" if roles.other else "teach"
@@ -180,10 +187,25 @@ class LanguageModel:
         if phrase.bare:
             return Reference(phrase.text, True, (), (), False, role, anaphoric=phrase.pronoun, description=desc)
         spatial_only = not (desc.nouns or desc.colours or desc.sizes or desc.shapes)
+        if not desc.says_anything:
+            return None  # "the one": nothing to ground
+        if role == "destination" and spatial_only and isinstance(desc.landmark, Description) and not desc.ordinal:
+            return self._beside(phrase, positions)
         if phrase.unknown_head or (role == "destination" and spatial_only):
             return Reference(phrase.text, phrase.deictic, (), (), False, role, description=desc)
         g = self.grounder.ground(desc, role, positions)
         return Reference(phrase.text, phrase.deictic, g.candidates, g.scores, g.ambiguous, role, description=desc)
+
+    def _beside(self, phrase: Phrase, positions: Mapping | None) -> Reference:
+        """'next to the mug' as a Destination: the surface the mug stands on, by the mug."""
+        desc = phrase.description
+        landmark = self.grounder.ground(desc.landmark, "any", positions)  # type: ignore[arg-type]
+        if not landmark.candidates:
+            return Reference(phrase.text, False, (), (), False, "destination", description=desc)
+        anchor = landmark.candidates[0]
+        support = self.grounder.support(anchor, positions)
+        return Reference(phrase.text, False, support, tuple(1.0 for _ in support), landmark.ambiguous or len(support) > 1,
+                         "destination", description=desc, beside=(desc.relation or "near", anchor))
 
     def _guess_role(self, phrase: Phrase) -> str:
         """A phrase with no verb or preposition before it: an Object if it can be one."""

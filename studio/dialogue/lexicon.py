@@ -25,7 +25,7 @@ FILLERS = phrases(
     "will you", "would you mind", "could you please", "can you please", "i want you to", "i would like you to",
     "i need you to", "i d like you to", "i would like to", "be so kind and", "be so kind as to", "go and",
     "try to", "quickly", "if you can", "if you could",
-    "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "and then", "ok so",
+    "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "ok so",
     "okay so", "right away", "real quick", "mate", "buddy", "now then", "i think", "i guess", "again",
 )
 

@@ -51,6 +51,7 @@ class Roles:
     destination: Phrase | None = None
     person: str | None = None  # the words that named the person as Destination ("me", "hand it over")
     rejected: Phrase | None = None
+    rejected_role: str = "object"
     verbs: list[str] = field(default_factory=list)
     other: bool = False  # "the other cube": a correction
 
@@ -61,7 +62,8 @@ class NounPhraseReader:
     def __init__(self, vocabulary: Vocabulary) -> None:
         self.vocabulary = vocabulary
 
-    def read(self, tokens: Sequence[str], i: int, relations: bool = True, contained: bool = False) -> tuple[Phrase, int] | None:
+    def read(self, tokens: Sequence[str], i: int, relations: bool = True, contained: bool = False,
+             contained_generic: bool = False, places: bool = False) -> tuple[Phrase, int] | None:
         """The noun phrase starting at ``i`` and the index after it, or None."""
         t = tokens[i]
         if t in ("it", "them"):
@@ -125,10 +127,25 @@ class NounPhraseReader:
             other=other,
         )
         if relations:
-            desc, j = self._relation(tokens, j, desc, contained)
+            desc, j = self._relation(tokens, j, desc, contained or (generic and nouns is None and contained_generic),
+                                     places)
         text = " ".join(tokens[i:j])
         desc = Description(**{**desc.__dict__, "text": text})
         return Phrase(text, desc, deictic=det in lx.DEICTIC_DETERMINERS, unknown_head=unknown_head), j
+
+    def _adjectives(self, tokens: Sequence[str], k: int) -> tuple[dict[str, tuple[str, ...]], int] | None:
+        """Colour, size and shape words after 'that is' ("the block that is blue")."""
+        said: dict[str, tuple[str, ...]] = {"colours": (), "sizes": (), "shapes": ()}
+        start = k
+        while k < len(tokens):
+            w = tokens[k]
+            kind = ("colours" if w in self.vocabulary.colour_vocabulary else "sizes" if w in lx.SIZES
+                    else "shapes" if w in lx.SHAPES else None)
+            if kind is None:
+                break
+            said[kind] += (w,)
+            k += 1
+        return (said, k) if k > start else None
 
     def _is_modifier(self, w: str) -> bool:
         return w in self.vocabulary.colour_vocabulary or w in lx.SIZES or w in lx.SHAPES
@@ -140,19 +157,26 @@ class NounPhraseReader:
         w = tokens[j]
         return w in lx.GENERIC_HEADS or self.vocabulary.noun_at(tokens, j) is not None or self._is_modifier(w)
 
-    def _relation(self, tokens: Sequence[str], j: int, desc: Description, contained: bool) -> tuple[Description, int]:
+    def _relation(self, tokens: Sequence[str], j: int, desc: Description, contained: bool,
+                  places: bool = False) -> tuple[Description, int]:
         """'... left of the mug', '... nearest to you', '... on the left', '... from the tray'."""
         k = j
         rel = match_at(tokens, k, _RELATIVE)
         if rel:
             k += len(rel)
+            adjectives = self._adjectives(tokens, k)
+            if adjectives:
+                said, k = adjectives
+                desc = _with(desc, colours=desc.colours + said["colours"], sizes=desc.sizes + said["sizes"],
+                             shapes=desc.shapes + said["shapes"])
+                j = k
         position = match_at(tokens, k, [p for p, _ in lx.POSITION_PHRASES])
         relation = match_at(tokens, k, [p for p, _ in lx.RELATIONS])
         if position and (not relation or len(position) >= len(relation)):
             kind = dict(lx.POSITION_PHRASES)[position]
             if kind.startswith(("near_", "far_")) or desc.extreme is None:
                 return _with(desc, extreme=kind if desc.ordinal is None or kind in ("left", "right") else desc.extreme), k + len(position)
-        if relation:
+        if relation and not places:
             kind = dict(lx.RELATIONS)[relation]
             landmark, end = self._landmark(tokens, k + len(relation))
             if landmark is not None:
@@ -203,6 +227,11 @@ class RoleReader:
                 negate, i = True, i + 1
                 continue
             deixis = match_at(tokens, i, lx.PLACE_DEIXIS)
+            if deixis and negate:
+                words = " ".join(deixis)
+                r.rejected, r.rejected_role = Phrase(words, Description(text=words), deictic=True), "destination"
+                negate, i = False, i + len(deixis)
+                continue
             if deixis:
                 if last_verb in lx.GIVE_VERBS and deixis[-1] == "here":
                     r.person = r.person or " ".join(deixis)
@@ -229,8 +258,16 @@ class RoleReader:
             if prep:
                 expect, i = "destination", i + len(prep)
                 continue
+            beside = self._beside(tokens, i) if r.object is not None and last_verb in lx.PLACE_VERBS else None
+            if beside is not None:
+                phrase, i = beside
+                if r.destination is None and r.person is None:
+                    r.destination = phrase
+                continue
             contained = last_verb in lx.PICK_VERBS and not places
-            found = self.reader.read(tokens, i, contained=contained)
+            placing_object = expect == "object" and last_verb in lx.PLACE_VERBS and not self._later_prep(tokens, i)
+            found = self.reader.read(tokens, i, contained=contained, contained_generic=not r.verbs,
+                                     places=placing_object)
             if found is None:
                 i += 1
                 continue
@@ -241,9 +278,36 @@ class RoleReader:
             r.person = "over" if handover else last_verb
         return r
 
+    def _beside(self, tokens: Sequence[str], i: int) -> tuple[Phrase, int] | None:
+        """'(put it) next to the mug': a place by a landmark, on whatever the landmark stands on."""
+        relation = match_at(tokens, i, [p for p, _ in lx.RELATIONS])
+        if relation is None:
+            return None
+        landmark, end = self.reader._landmark(tokens, i + len(relation))
+        if not isinstance(landmark, Description):
+            return None
+        words = " ".join(tokens[i:end])
+        desc = Description(text=words, relation=dict(lx.RELATIONS)[relation], landmark=landmark)
+        return Phrase(words, desc), end
+
+    @staticmethod
+    def _later_prep(tokens: Sequence[str], i: int) -> bool:
+        """Whether a Destination preposition follows (one inside "next to" does not count)."""
+        k = i + 1
+        while k < len(tokens):
+            relation = match_at(tokens, k, [p for p, _ in lx.RELATIONS])
+            if relation:
+                k += len(relation)
+            elif match_at(tokens, k, lx.DEST_PREPS):
+                return True
+            else:
+                k += 1
+        return False
+
     def _assign(self, r: Roles, phrase: Phrase, expect: str | None, negate: bool, confirming: bool) -> None:
         if negate:
             r.rejected = phrase
+            r.rejected_role = expect if expect in ("object", "destination") else self.guess_role(phrase)
             return
         r.other = r.other or phrase.description.other
         if phrase.bare:

@@ -125,8 +125,10 @@ def take_release_and_softness(tokens: list[str], has_destination_prep: bool) -> 
     clauses = _clauses(tokens)
     every_verb = {t for t in tokens if t in lx.PICK_VERBS or t in lx.RELEASE_VERBS}
     kept: list[str] = []
+    verbs: list[str] = []
     for clause in clauses:
-        verbs = [t for t in clause if t in lx.PICK_VERBS or t in lx.RELEASE_VERBS or t in lx.DROP_VERBS]
+        # a clause without a verb ("..., but gently") goes with the verb before it
+        verbs = [t for t in clause if t in lx.PICK_VERBS or t in lx.RELEASE_VERBS or t in lx.DROP_VERBS] or verbs
         for k, t in enumerate(clause):
             soft = t in lx.GENTLE and not _before_colour(clause, k)
             if not soft and t not in lx.FIRM:

@@ -22,6 +22,13 @@ _TOKEN = re.compile(r"\d+(?:[.,]\d+)?(?:st|nd|rd|th)?|[^\W\d_]+(?:'[^\W\d_]+)?|[
 _APOSTROPHES = str.maketrans({"\u2019": "'", "\u2018": "'", "`": "'", "\u00b4": "'"})
 _IS_AFTER = frozenset("that it what there here where who he she this".split())
 _SUFFIXES = {"re": "are", "m": "am", "ll": "will", "d": "would", "ve": "have"}
+#: Contractions typed without their apostrophe ("thats it", "dont drop it").
+_BARE_CONTRACTIONS = {
+    "thats": ("that", "is"), "whats": ("what", "is"), "dont": ("do", "not"), "doesnt": ("does", "not"),
+    "didnt": ("did", "not"), "cant": ("can", "not"), "im": ("i", "am"), "isnt": ("is", "not"),
+    "wheres": ("where", "is"), "heres": ("here", "is"), "theres": ("there", "is"), "youre": ("you", "are"),
+    "ive": ("i", "have"), "wasnt": ("was", "not"), "arent": ("are", "not"),
+}
 _NEGATED = {"can't": ("can", "not"), "won't": ("will", "not"), "shan't": ("shall", "not")}
 
 
@@ -41,7 +48,7 @@ def tokenize(text: str) -> list[str]:
 def _expand(token: str) -> tuple[str, ...]:
     """'that's' -> ('that', 'is'); "don't" -> ('do', 'not'); "robot's" -> ('robot',)."""
     if "'" not in token:
-        return (token,)
+        return _BARE_CONTRACTIONS.get(token, (token,))
     if token in _NEGATED:
         return _NEGATED[token]
     base, suffix = token.split("'", 1)

@@ -1,0 +1,90 @@
+"""Grounding descriptions in a scene: spatial relations from the person's view, ordinals, roles."""
+
+from __future__ import annotations
+
+import pytest
+
+from studio.dialogue.language import LanguageModel
+from studio.paths import SCENES_DIR
+from studio.scene import load_scene
+
+
+@pytest.fixture(scope="module")
+def bench() -> LanguageModel:
+    return LanguageModel(load_scene())
+
+
+@pytest.fixture(scope="module")
+def workshop() -> LanguageModel:
+    return LanguageModel(load_scene(SCENES_DIR / "workshop.json"))
+
+
+def obj(model: LanguageModel, text: str, positions=None) -> str | None:  # noqa: ANN001
+    ref = model.understand(text, positions).object
+    return ref.best if ref else None
+
+
+def test_left_and_right_are_the_persons(bench: LanguageModel) -> None:
+    # the person stands at +x facing the robot: their left is world -y (the red cube's side)
+    assert obj(bench, "the cube on the left") == "red_cube"
+    assert obj(bench, "the cube on the right") == "blue_cube"
+    assert obj(bench, "the cube left of the ball") == "red_cube"
+    assert obj(bench, "the cube to the right of the ball") == "blue_cube"
+    assert obj(bench, "the cube on your left") == "blue_cube"  # the robot's left
+
+
+def test_relations_follow_current_positions(bench: LanguageModel) -> None:
+    swapped = {"red_cube": (0.55, 0.18, 0.025), "blue_cube": (0.55, -0.18, 0.025)}
+    assert obj(bench, "the cube on the left", swapped) == "blue_cube"
+    assert obj(bench, "the cube next to the duck", swapped) == "red_cube"
+
+
+def test_next_to_and_nearest(bench: LanguageModel, workshop: LanguageModel) -> None:
+    assert obj(bench, "the cube next to the duck") == "blue_cube"
+    assert obj(bench, "the block near the can") == "red_cube"
+    assert obj(workshop, "the nut next to the hammer") == "nut_c"
+    assert obj(workshop, "take the nut closest to you") == "nut_c"  # "you" is the robot's base
+    assert obj(workshop, "the screwdriver nearest to me") == "big_screwdriver"
+
+
+def test_ordinals_count_from_the_persons_left(bench: LanguageModel, workshop: LanguageModel) -> None:
+    assert obj(bench, "the second cube") == "blue_cube"
+    assert obj(workshop, "the first nut") == "nut_a"
+    assert obj(workshop, "the second nut") == "nut_b"
+    assert obj(workshop, "the last nut") == "nut_c"
+    assert obj(workshop, "the second nut from the right") == "nut_b"
+    assert obj(workshop, "the first nut from the right") == "nut_c"
+    assert obj(workshop, "the hex nut in the middle") == "nut_b"
+    assert workshop.understand("the fifth nut").object.candidates == ()
+
+
+def test_size_ranks_softly(workshop: LanguageModel) -> None:
+    ref = workshop.understand("the small screwdriver").object
+    assert ref.candidates == ("small_screwdriver", "big_screwdriver") and not ref.ambiguous
+    assert obj(workshop, "the long screwdriver") == "big_screwdriver"
+
+
+def test_roles_follow_twin_kinds(workshop: LanguageModel) -> None:
+    assert obj(workshop, "the blue one") == "spray_can"  # the blue parts bin is no object
+    u = workshop.understand("put it in the blue one")
+    assert u.destination.best == "parts_bin"
+    assert workshop.understand("pick up the shelf").object.candidates == ()
+
+
+def test_colour_that_fits_nothing_is_relaxed_not_dropped(bench: LanguageModel) -> None:
+    ref = bench.understand("the purple cube").object
+    assert set(ref.candidates) == {"red_cube", "blue_cube"} and ref.ambiguous
+
+
+def test_a_place_beside_a_landmark_is_on_its_support(bench: LanguageModel) -> None:
+    dest = bench.understand("place the cylinder next to the mug").destination
+    assert dest.candidates == ("table",) and dest.beside == ("near", "mug")
+    u = bench.understand("put the cube next to the duck in the box")  # here the relation picks the cube
+    assert u.object.best == "blue_cube" and u.destination.best == "box"
+
+
+def test_relative_clauses_and_negated_places(bench: LanguageModel) -> None:
+    assert obj(bench, "grab the block that is blue") == "blue_cube"
+    u = bench.understand("not there, in the tray")
+    assert u.intent == "reject" and u.destination.best == "tray"
+    assert u.rejected is not None and u.rejected.role == "destination" and u.rejected.deictic

@@ -1,0 +1,229 @@
+"""Understanding one utterance: intents, slots, corrections, typos, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+from studio.dialogue.cli_parse import frame
+from studio.dialogue.language import LanguageModel, Understanding
+from studio.paths import SCENES_DIR
+from studio.scene import load_scene
+
+
+@pytest.fixture(scope="module")
+def bench() -> LanguageModel:
+    return LanguageModel(load_scene())
+
+
+@pytest.fixture(scope="module")
+def kitchen() -> LanguageModel:
+    return LanguageModel(load_scene(SCENES_DIR / "kitchen.json"))
+
+
+@pytest.fixture(scope="module")
+def workshop() -> LanguageModel:
+    return LanguageModel(load_scene(SCENES_DIR / "workshop.json"))
+
+
+def best(ref) -> str | None:  # noqa: ANN001
+    return ref.best if ref is not None else None
+
+
+def test_the_papers_sentence(bench: LanguageModel) -> None:
+    u = bench.understand("robot, could you pick this and place it inside the box")
+    assert u.intent == "teach"
+    assert u.object is not None and u.object.deictic and u.object.candidates == ()
+    assert best(u.destination) == "box" and not u.destination.deictic
+
+
+@pytest.mark.parametrize(
+    ("text", "intent"),
+    [
+        ("put the red cube in the box", "teach"),
+        ("yes", "confirm"), ("yeah", "confirm"), ("correct", "confirm"), ("right", "confirm"),
+        ("exactly", "confirm"), ("that's it", "confirm"),
+        ("no", "reject"), ("wrong", "reject"), ("not that one", "reject"),
+        ("go", "execute"), ("do it", "execute"), ("go ahead", "execute"), ("start", "execute"),
+        ("run the task", "execute"),
+        ("stop", "stop"), ("hold on!", "stop"),
+        ("undo", "undo"), ("forget that", "undo"),
+        ("start over", "reset"),
+        ("what do you know?", "status"),
+        ("help", "help"), ("what can I say?", "help"),
+        ("the weather is nice", "unknown"),
+    ],
+)
+def test_intents(bench: LanguageModel, text: str, intent: str) -> None:
+    assert bench.understand(text).intent == intent
+
+
+def test_politeness_and_fillers_are_ignored(bench: LanguageModel) -> None:
+    plain = bench.understand("put the duck in the tray")
+    polite = bench.understand("Hey robot, um, could you please put the duck in the tray? Thanks")
+    assert (best(polite.object), best(polite.destination)) == (best(plain.object), best(plain.destination))
+    assert best(polite.object) == "yellow_duck" and best(polite.destination) == "tray"
+
+
+def test_it_after_a_named_object_is_that_object(bench: LanguageModel) -> None:
+    u = bench.understand("pick the red cube and put it in the tray")
+    assert best(u.object) == "red_cube" and not u.object.deictic
+    assert best(u.destination) == "tray"
+
+
+def test_object_by_name_synonym_colour_size_shape(bench: LanguageModel) -> None:
+    assert best(bench.understand("grab the block that is blue").object) in (None, "blue_cube")
+    assert best(bench.understand("the blue block").object) == "blue_cube"
+    assert best(bench.understand("take the cup").object) == "mug"
+    assert best(bench.understand("the yellow one").object) == "yellow_duck"
+    assert best(bench.understand("the big one").object) == "mug"
+    assert best(bench.understand("the round one").object) == "red_ball"
+
+
+def test_ambiguous_never_guesses(bench: LanguageModel) -> None:
+    u = bench.understand("pick up the cube")
+    assert u.object.ambiguous and set(u.object.candidates) == {"red_cube", "blue_cube"}
+    assert u.object.best is None
+    small = bench.understand("the small one").object  # the two cubes are the same size
+    assert small.ambiguous and set(small.candidates[:2]) == {"red_cube", "blue_cube"}
+
+
+def test_ungroundable_gives_no_candidates(bench: LanguageModel) -> None:
+    u = bench.understand("put the purple elephant in the box")
+    assert u.intent == "teach" and u.object.candidates == () and best(u.destination) == "box"
+
+
+def test_destination_roles_and_deixis(bench: LanguageModel) -> None:
+    assert best(bench.understand("the box").destination) == "box"
+    for text in ("put it there", "put it here", "drop it in there", "put it on that"):
+        u = bench.understand(text)
+        assert u.destination is not None and u.destination.deictic and u.destination.candidates == (), text
+        assert u.object is not None and u.object.deictic and u.object.anaphoric == (text.split()[1] == "it")
+
+
+def test_multi_word_names(kitchen: LanguageModel, workshop: LanguageModel) -> None:
+    assert best(kitchen.understand("grab the remote control").object) == "remote"
+    assert best(kitchen.understand("put the soda can in the dish rack").destination) == "rack"
+    assert best(kitchen.understand("the remote").object) == "remote"
+    u = workshop.understand("put the safety glasses in the tool chest")
+    assert (best(u.object), best(u.destination)) == ("glasses", "toolbox")
+
+
+def test_corrections_carry_the_new_reference(bench: LanguageModel) -> None:
+    u = bench.understand("no, the blue one")
+    assert u.intent == "reject" and best(u.object) == "blue_cube"
+    u = bench.understand("not the red one, the blue one")
+    assert u.intent == "reject" and best(u.object) == "blue_cube"
+    assert u.rejected is not None and "red_cube" in u.rejected.candidates
+    u = bench.understand("no, put it in the tray instead")
+    assert u.intent == "reject" and best(u.destination) == "tray"
+    assert bench.understand("no, not that one").object is None
+
+
+def test_typos_are_tolerated_but_nonsense_is_not_matched(bench: LanguageModel) -> None:
+    assert set(bench.understand("pick up the cubbe").object.candidates) == {"red_cube", "blue_cube"}
+    assert best(bench.understand("bxo").destination) == "box"
+    u = bench.understand("put the blu cube in teh tary")
+    assert (best(u.object), best(u.destination)) == ("blue_cube", "tray")
+    for text in ("asdkjh qwe", "xyzzy", "mets le cube dans la boîte", "nimm den roten würfel"):
+        u = bench.understand(text)
+        assert u.intent == "unknown" and u.object is None and u.destination is None, text
+
+
+@pytest.mark.parametrize(
+    ("text", "force"),
+    [("with 20 N", 20.0), ("grip it with 30 newtons", 30.0), ("use a force of 12", 12.0),
+     ("twenty five newtons", 25.0), ("gently", 8.0), ("hold it firmly", 40.0), ("pick it up gently", 8.0)],
+)
+def test_force(bench: LanguageModel, text: str, force: float) -> None:
+    assert bench.understand(text).force == force
+
+
+@pytest.mark.parametrize(
+    ("text", "release", "destination"),
+    [("drop it in the box", "drop", "box"), ("drop it in", "drop", None), ("put it down carefully", "place", None),
+     ("place it gently", "place", None), ("don't drop it", "place", None), ("put it in the box", None, "box"),
+     ("place it inside the box", None, "box")],
+)
+def test_release(bench: LanguageModel, text: str, release: str | None, destination: str | None) -> None:
+    u = bench.understand(text)
+    assert u.release == release and best(u.destination) == destination
+    assert u.force is None  # a gentle placement is not a soft grip
+
+
+@pytest.mark.parametrize(
+    ("text", "lift"),
+    [("lift it 30 cm", 0.30), ("raise it by 0.3 m", 0.30), ("lift it 10 centimetres", 0.10),
+     ("lift it half a metre", 0.5), ("pick it up", None)],
+)
+def test_lift(bench: LanguageModel, text: str, lift: float | None) -> None:
+    assert bench.understand(text).lift == lift
+
+
+def test_approach_and_pose_labels(bench: LanguageModel) -> None:
+    assert bench.understand("grab it from above").approach == "above"
+    assert bench.understand("take the mug from the side").approach == "side"
+    assert bench.understand("this is the pregrasp").pose_label == "pregrasp"
+    u = bench.understand("remember this as the grasp")
+    assert u.pose_label == "grasp" and u.object is None
+    assert bench.understand("save this position as the postgrasp").pose_label == "postgrasp"
+
+
+def test_hand_over(bench: LanguageModel) -> None:
+    for text in ("give it to me", "bring it to me", "hand it over", "give me the duck", "can I have the duck?"):
+        u = bench.understand(text)
+        assert u.destination is not None and u.destination.candidates == ("person",), text
+    assert best(bench.understand("bring me the duck").object) == "yellow_duck"
+
+
+def test_bad_input_never_raises(bench: LanguageModel) -> None:
+    huge = "pick the red cube and put it in the box " * 300  # ~12 kB
+    for text in ("", " ", "\x00\x07\x1b", "🙂🙂🙂", "¿qué?", "\u202e\u200b", huge, "ä" * 10_000, "1e309 N"):
+        t0 = time.perf_counter()
+        u = bench.understand(text)
+        assert isinstance(u, Understanding)
+        assert time.perf_counter() - t0 < 0.05
+    assert bench.understand("").intent == "unknown"
+    assert bench.understand(None).intent == "unknown"  # type: ignore[arg-type]
+
+
+def test_understand_is_fast(bench: LanguageModel) -> None:
+    texts = ["robot, could you pick this and place it inside the box", "the cube left of the ball", "yes", "go"]
+    for t in texts:
+        bench.understand(t)
+    t0 = time.perf_counter()
+    for _ in range(50):
+        for t in texts:
+            bench.understand(t)
+    assert (time.perf_counter() - t0) / 200 < 0.002
+
+
+def test_parse_frame_and_poses(bench: LanguageModel) -> None:
+    f = frame(bench.understand("pick the red cube from above and lift it 30 cm, then drop it in the box"), bench)
+    assert f["intent"] == "teach"
+    assert f["params"]["object"] == "red_cube" and f["params"]["destination"] == "box"
+    assert f["params"]["release"] == "drop"
+    assert f["params"]["grasp"] is not None and f["params"]["pregrasp"] is not None
+    assert f["params"]["postgrasp"]["position"][2] == pytest.approx(f["params"]["grasp"]["position"][2] + 0.30)
+    f = frame(bench.understand("pick this"), bench)
+    assert f["params"]["object"] is None and f["deixis"]["object"] is True
+
+
+def test_studio_parse_cli(tmp_path) -> None:  # noqa: ANN001
+    out = subprocess.run([sys.executable, "-m", "studio.cli", "parse", "put the duck in the tray"],
+                         capture_output=True, text=True, check=True).stdout
+    f = json.loads(out)
+    assert f["params"]["object"] == "yellow_duck" and f["candidates"]["destination"][0] == "tray"
+    batch = tmp_path / "b.jsonl"
+    batch.write_text("\n".join(json.dumps({"text": t, "scene": str(SCENES_DIR / s)}) for t, s in
+                               [("grab the remote", "kitchen.json"), ("the hammer", "workshop.json"), ("yes", "kitchen.json")]))
+    lines = subprocess.run([sys.executable, "-m", "studio.cli", "parse", "--batch", str(batch)],
+                           capture_output=True, text=True, check=True).stdout.splitlines()
+    assert [json.loads(x)["params"]["object"] for x in lines] == ["remote", "hammer", None]
+    bad = subprocess.run([sys.executable, "-m", "studio.cli", "parse", "hi", "--scene", str(tmp_path / "no.json")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "no such scene file" in bad.stderr
