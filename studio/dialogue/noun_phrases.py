@@ -314,7 +314,7 @@ class RoleReader:
             if expect == "destination":
                 if r.destination is None and r.person is None:
                     r.destination = phrase
-            elif not confirming and not (phrase.pronoun and not r.verbs) and r.object is None:
+            elif r.object is None and (r.verbs or not (confirming or phrase.pronoun)):
                 r.object = phrase
             return
         role = expect if expect in ("object", "destination") else self.guess_role(phrase)
