@@ -361,7 +361,7 @@ class Session:
     def _handle(self, u: Understanding, modality: Modality, gesture: _Gesture | None) -> None:
         intent = u.intent
         if intent == "confirm":
-            self._answer(True, modality)
+            self._answer(True, modality, self._params_from(u, gesture, modality) or None)
         elif intent == "reject":
             params = self._params_from(u, gesture, modality)
             if self.state.candidate is None and not params:
@@ -392,6 +392,8 @@ class Session:
                 self._say(replies.not_understood(u.text))
         else:
             self._say(replies.not_understood(u.text))
+        if getattr(u, "execute", False) and intent != "execute" and model.ready(self.state):
+            self._execute()
         self._changed()
 
     def _params_from(self, u: Understanding, gesture: _Gesture | None, modality: Modality) -> dict[Param, Any]:
