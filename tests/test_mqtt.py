@@ -344,3 +344,25 @@ def test_decode_checks_size_syntax_and_schema() -> None:
     for bad in (b"{", b'{"seq": NaN}', b"x" * 300_000, encode({"id": 1}, 1)):
         with pytest.raises(PayloadError):
             decode("answer", bad)
+
+
+def test_a_studio_that_vanishes_mid_motion_gets_its_motion_stopped(broker: Broker, serve, studio) -> None:
+    serve("deadman")
+    observer = studio("deadman")
+    topics = Topics("deadman")
+    c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id="vanishing-studio")
+    will = encode({"session": "vanishing", "role": "studio", "state": "CONNECTIONBROKEN"}, 0)
+    c.will_set(topics.studio_connection("vanishing"), will, qos=1, retain=True)
+    c.connect("127.0.0.1", broker.port)
+    c.loop_start()
+    slow = {"id": "vanishing:1", "client": "vanishing", "kind": "move_joints", "joints": list(FAR), "speed": 0.1}
+    c.publish(topics.of("command"), encode(slow, 1), qos=1).wait_for_publish(2)
+    wait_until(lambda: observer.state().busy, 5, "the motion to start")
+    c.loop_stop()
+    c.socket().close()  # gone without a DISCONNECT: the broker sends the last will
+    stopped = wait_until(
+        lambda: [e for e in observer.events() if e["kind"] == "stopped" and e["command"] == "vanishing:1"],
+        10, "the robot to stop the vanished studio's motion",
+    )  # fmt: skip
+    assert stopped and not observer.state().busy
+    assert not joints_near(observer, FAR)

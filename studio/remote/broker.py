@@ -1,7 +1,7 @@
 """A private Mosquitto broker on a free loopback port, for tests, the bench and trying things out.
 
-Never the system service: each :class:`Broker` writes its own two-line config
-(``listener PORT 127.0.0.1``, ``allow_anonymous true``) into a temporary folder,
+Never the system service: each :class:`Broker` writes its own small config
+(``listener PORT 127.0.0.1``, ``allow_anonymous true``, ``set_tcp_nodelay true``) into a temporary folder,
 so a test can stop it and start it again on the same port to play a broker restart.
 """
 
@@ -54,7 +54,10 @@ class Broker:
         self.executable = find_mosquitto()
         self._dir = Path(tempfile.mkdtemp(prefix="teachin-mosquitto-"))
         self.config = self._dir / "mosquitto.conf"
-        self.config.write_text(f"listener {self.port} 127.0.0.1\nallow_anonymous true\n")
+        # without set_tcp_nodelay, Nagle's algorithm adds ~40 ms to every QoS 1 round trip
+        self.config.write_text(
+            f"listener {self.port} 127.0.0.1\nallow_anonymous true\nset_tcp_nodelay true\n"
+        )
         self.log = self._dir / "mosquitto.log"
         self._proc: subprocess.Popen[bytes] | None = None
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import socket
 import threading
 from collections.abc import Callable
 from typing import Any
@@ -60,6 +61,7 @@ class Link:
         c.reconnect_delay_set(RECONNECT_MIN, RECONNECT_MAX)  # type: ignore[arg-type]
         c.on_connect, c.on_disconnect = self._on_connect, self._on_disconnect
         c.on_connect_fail, c.on_message = self._on_connect_fail, self._on_message
+        c.on_socket_open = _no_delay
         return c
 
     # ----- lifecycle ------------------------------------------------------------
@@ -152,3 +154,12 @@ class Link:
             if mqtt.topic_matches_sub(topic_filter, topic):
                 return kind
         return None
+
+
+def _no_delay(_c: mqtt.Client, _u: Any, sock: Any) -> None:
+    """Send small messages at once: with Nagle's algorithm a command's round trip gains ~40 ms
+    (paho does not set TCP_NODELAY; the broker needs ``set_tcp_nodelay true`` too)."""
+    try:
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    except (OSError, AttributeError):  # not a TCP socket (e.g. websockets): nothing to tune
+        pass

@@ -38,6 +38,7 @@ log = logging.getLogger("studio.remote")
 LOOP_HZ = 60.0  # robot.advance and a state message per tick: the stream runs at this rate
 OBJECTS_HZ = 10.0  # twin poses and resting places (costly contact queries) this often
 RESULTS_KEPT = 5000  # finished command ids remembered for duplicate detection
+STUDIO_GRACE = 3.0  # seconds a vanished studio has to come back before its motion is stopped
 MAX_LAG = 0.25  # seconds behind the wall clock after which the loop stops catching up
 
 
@@ -71,8 +72,10 @@ class RobotServer:
         self._results: OrderedDict[str, bytes] = OrderedDict()  # wire id -> the result as sent
         self._active: dict[str, _Active] = {}
         self._stop_ids = itertools.count(1)
+        self._studios_gone: dict[str, float] = {}  # studio session -> when to stop its motions
         self._prev: RobotState | None = None
         self._next_objects = 0.0
+        self._objects_cache: tuple[float, dict[str, Any]] | None = None
         self._stopping = threading.Event()
         self._wake = threading.Event()
         self._thread: threading.Thread | None = None
@@ -137,6 +140,7 @@ class RobotServer:
     def tick(self) -> None:
         """One loop step: handle arrivals, advance the robot, publish what changed."""
         self._drain_inbox()
+        self._stop_for_gone_studios()
         try:
             self.robot.advance(self.period * self.time_scale)
         except Exception as exc:  # a faulting robot is reported, not fatal to the server
@@ -199,12 +203,31 @@ class RobotServer:
         self.link.publish("answer", self.topics.of("answer"), answer)
 
     def _on_studio_presence(self, data: dict[str, Any]) -> None:
-        """A studio gone mid-motion: stop the motions it commanded (a dead-man's switch)."""
-        if data.get("role") != "studio" or data["state"] == "ONLINE":
+        """A studio gone (its last will, or OFFLINE) gets :data:`STUDIO_GRACE` to come back."""
+        if data.get("role") != "studio":
             return
-        gone = data["session"]
-        if any(a.client == gone and a.command.kind != "stop" for a in self._active.values()):
-            log.warning("robot %s: studio %s is gone; stopping its motion", self.topics.cell, gone)
+        if data["state"] == "ONLINE":
+            self._studios_gone.pop(data["session"], None)
+        else:
+            self._studios_gone[data["session"]] = time.monotonic() + STUDIO_GRACE
+
+    def _stop_for_gone_studios(self) -> None:
+        """The dead-man's switch: stop the motions of a studio that stayed away.
+
+        Mosquitto also fires every last will when it shuts down, so a broker restart
+        looks like a dead studio; the grace runs only while this robot is connected,
+        giving the studio time to reconnect and announce itself again."""
+        now = time.monotonic()
+        for studio, deadline in list(self._studios_gone.items()):
+            if not self.link.connected:
+                self._studios_gone[studio] = now + STUDIO_GRACE
+            elif now > deadline:
+                del self._studios_gone[studio]
+                self._stop_commands_of(studio)
+
+    def _stop_commands_of(self, studio: str) -> None:
+        if any(a.client == studio and a.command.kind != "stop" for a in self._active.values()):
+            log.warning("robot %s: studio %s is gone; stopping its motion", self.topics.cell, studio)
             stop = Command("stop", id=f"{self.session}:stop-{next(self._stop_ids)}")
             self._active[stop.id] = _Active(stop, self.session)
             self.robot.submit(stop)
@@ -251,6 +274,11 @@ class RobotServer:
         return state_body(state, list(self._active), objects)
 
     def _objects(self) -> dict[str, Any]:
+        """Twin poses and resting places, measured at most once per robot time (they cost
+        ~6 ms for nine twins; several results in one tick share them)."""
+        now = self.robot.state().time
+        if self._objects_cache is not None and self._objects_cache[0] == now:
+            return self._objects_cache[1]
         poses, resting = {}, {}
         for twin in self.twins:
             try:
@@ -258,7 +286,9 @@ class RobotServer:
                 resting[twin] = self.robot.resting_in(twin)
             except Exception:  # a twin the robot cannot see right now is left out
                 log.debug("robot %s: no pose for %s", self.topics.cell, twin, exc_info=True)
-        return objects_body(poses, resting)
+        body = objects_body(poses, resting)
+        self._objects_cache = (now, body)
+        return body
 
 
 def _event_for_result(kind: str | None, status: str) -> str | None:
