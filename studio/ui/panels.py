@@ -71,7 +71,7 @@ def log_markdown(transcript: list) -> str:
         return "*No turns yet. Type a command, or point at something in the scene.*"
     lines = []
     for turn in transcript[-LOG_TURNS:]:
-        who = "🧑 **You**" if turn.who == "user" else "🤖 **Robot**"
+        who = "**You**" if turn.who == "user" else "**Robot**"
         lines.append(f"{who}: {_escape(turn.text)}")
     return "  \n".join(lines)
 

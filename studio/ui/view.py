@@ -47,8 +47,12 @@ def camera_start(scene: Scene) -> tuple[tuple[float, float, float], tuple[float,
     centre = _table_centre(scene)
     away = np.array([px - centre[0], py - centre[1]])
     away = away / (np.linalg.norm(away) or 1.0)
-    eye = (centre[0] + away[0] * 1.9, centre[1] + away[1] * 1.9, 1.35)
-    return (float(eye[0]), float(eye[1]), float(eye[2])), (centre[0], centre[1], 0.1)
+    eye = (centre[0] + away[0] * 1.45, centre[1] + away[1] * 1.45, 1.05)
+    # look a little to the right of the table's middle: the control panel covers the right side
+    side = np.array([-away[1], away[0]]) * 0.3
+    look = (float(centre[0] + side[0]), float(centre[1] + side[1]), 0.05)
+    eye_shifted = (eye[0] + side[0], eye[1] + side[1], eye[2])
+    return tuple(float(v) for v in eye_shifted), look  # type: ignore[return-value]
 
 
 def _table_centre(scene: Scene) -> tuple[float, float]:

@@ -1,0 +1,168 @@
+"""Browser-test support: a running studio, Debian's Chromium through Playwright, page helpers.
+
+Imported by ``tests/test_browser.py`` and ``bench/ui_stream.py`` (not a pytest
+conftest, so the fast suite never pays for it). Chromium is the system one at
+``/usr/bin/chromium``; Playwright never downloads a browser. A missing Chromium
+is a failure with a clear message, not a skip: CI installs it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+ROOT = Path(__file__).resolve().parent.parent
+ARTIFACTS = ROOT / "artifacts"
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_FLAGS = [
+    "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+]  # fmt: skip
+VIEWPORT = {"width": 1280, "height": 800}
+COMMAND_XPATH = "//label[normalize-space(.)='Command']/ancestor::div[.//input][1]//input"
+
+
+def require_chromium() -> Path:
+    if not CHROMIUM.exists():
+        raise RuntimeError(
+            f"{CHROMIUM} not found: install Debian's Chromium (apt-get install -y chromium); "
+            "the browser tests never download one"
+        )
+    return CHROMIUM
+
+
+@dataclass
+class RunningStudio:
+    """A studio on a real session, served on a free local port, with its threads running."""
+
+    app: Any
+    server: viser.ViserServer
+
+    @property
+    def session(self) -> Any:
+        return self.app.session
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.server.get_port()}"
+
+
+@contextmanager
+def running_studio(scene: Any | None = None, autosave: Path | None = None) -> Iterator[RunningStudio]:
+    from studio.scene import load_scene
+    from studio.session import Session
+    from studio.ui.app import StudioApp
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    session = Session(scene or load_scene())
+    app = StudioApp(session, server, autosave=autosave)
+    app.start()
+    try:
+        yield RunningStudio(app, server)
+    finally:
+        app.close()
+        server.stop()
+        session.robot.close()
+
+
+@contextmanager
+def chromium() -> Iterator[Any]:
+    """A fresh headless Chromium (its own profile dir), as a Playwright persistent context."""
+    from playwright.sync_api import sync_playwright
+
+    exe = require_chromium()
+    profile = tempfile.mkdtemp(prefix="teachin-chromium-")
+    with sync_playwright() as pw:
+        context = pw.chromium.launch_persistent_context(
+            profile, executable_path=str(exe), headless=False, args=CHROMIUM_FLAGS,
+            viewport=VIEWPORT, accept_downloads=True,
+        )
+        try:
+            yield context
+        finally:
+            context.close()
+            shutil.rmtree(profile, ignore_errors=True)
+
+
+def wait_until(predicate: Callable[[], Any], timeout: float = 20.0, what: str = "condition") -> Any:
+    """Poll the server-side state (the truth) until ``predicate`` holds."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+
+
+def open_studio(context: Any, studio: RunningStudio, known: int = 0) -> tuple[Any, viser.ClientHandle]:
+    """Open the page; return it and the server's handle of its client once its camera arrived."""
+    page = context.pages[0] if context.pages and context.pages[0].url == "about:blank" else context.new_page()
+    page.goto(studio.url)
+    client = wait_until(lambda: _newest_client(studio.server, known), 60, "the page to connect")
+    wait_until(lambda: _has_camera(client), 60, "the page's camera")
+    page.locator("canvas").first.wait_for(timeout=60_000)
+    page.get_by_role("button", name="Send").wait_for(timeout=60_000)
+    dismiss_software_webgl_notice(page)
+    return page, client
+
+
+def _newest_client(server: viser.ViserServer, known: int) -> viser.ClientHandle | None:
+    clients = server.get_clients()
+    return clients[max(clients)] if len(clients) > known else None
+
+
+def _has_camera(client: viser.ClientHandle) -> bool:
+    try:
+        return client.camera.fov > 0
+    except Exception:  # noqa: BLE001 - no camera message yet
+        return False
+
+
+def dismiss_software_webgl_notice(page: Any, timeout_s: float = 8.0) -> bool:
+    """viser warns about software rendering; close it so it cannot cover the scene."""
+    notice = page.locator(".mantine-Notification-root", has_text="Software WebGL")
+    try:
+        notice.first.wait_for(timeout=timeout_s * 1000)
+    except Exception:  # noqa: BLE001 - no notice shown in this browser
+        return False
+    notice.first.locator("button").first.click()
+    return True
+
+
+def command_box(page: Any) -> Any:
+    return page.locator(f"xpath={COMMAND_XPATH}")
+
+
+def canvas_box(page: Any) -> dict[str, float]:
+    """The bounding box of the 3D canvas (the largest canvas on the page)."""
+    boxes = [b for b in (c.bounding_box() for c in page.locator("canvas").all()) if b]
+    return max(boxes, key=lambda b: b["width"] * b["height"])
+
+
+def project(client: viser.ClientHandle, box: dict[str, float], point: Any) -> tuple[float, float]:
+    """World point -> page pixels with the camera the server sees (OpenCV: +z forward, +y down)."""
+    cam = client.camera
+    rot = viser.transforms.SO3(np.asarray(cam.wxyz, float))
+    p = rot.inverse().apply(np.asarray(point, float) - np.asarray(cam.position, float))
+    if p[2] <= 0:
+        raise AssertionError(f"{point} is behind the camera")
+    f = (box["height"] / 2.0) / np.tan(cam.fov / 2.0)
+    return box["x"] + box["width"] / 2.0 + f * p[0] / p[2], box["y"] + box["height"] / 2.0 + f * p[1] / p[2]
+
+
+def screenshot(page: Any, name: str) -> Path:
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / f"{name}.png"
+    page.screenshot(path=str(path))
+    return path

@@ -1,0 +1,140 @@
+"""End to end in a real browser: Debian's Chromium, headless, through Playwright.
+
+Each test types, clicks and drags in the page as a person would and asserts the
+outcome from the server's state (the session and its simulated robot), which is
+the truth; screenshots go to ``artifacts/``. Software rendering is slow here
+(FIELD_NOTES), so waits are generous and on server state, never on sleeps alone.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+from conftest_browser import (
+    canvas_box,
+    chromium,
+    command_box,
+    open_studio,
+    project,
+    running_studio,
+    screenshot,
+    wait_until,
+)
+
+from studio.task.taskfile import task_from_json
+
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
+
+SENTENCE = "robot, could you pick this and place it inside the box"
+
+
+def click_twin(page, client, session, twin_id: str) -> None:
+    """Click the twin's top centre in the canvas, projected with the browser's own camera."""
+    twin = session.scene.twin(twin_id)
+    x, y = project(client, canvas_box(page), (*twin.position[:2], twin.top_z))
+    page.mouse.click(x, y)
+
+
+def answer_yes_until_execute(page, session) -> int:
+    """Press Yes on each Confirm prompt; returns how many were answered."""
+    start = session.confirmations
+    while session.dialogue_state == "Confirm" and session.confirmations - start < 4:
+        wanted = session.confirmations + 1
+        page.get_by_role("button", name="Yes").click()
+        wait_until(lambda n=wanted: session.confirmations >= n, 20, "the Yes to arrive")
+        time.sleep(0.3)
+    return session.confirmations - start
+
+
+def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():
+    with running_studio() as studio, chromium() as ctx:
+        page, client = open_studio(ctx, studio)
+        s = studio.session
+        command_box(page).fill(SENTENCE)
+        page.get_by_role("button", name="Send").click()
+        wait_until(lambda: any(t.who == "user" and "pick this" in t.text for t in s.transcript), 20, "the sentence")
+        click_twin(page, client, s, "red_cube")
+        wait_until(lambda: s.dialogue_state == "Confirm", 20, "a Confirm prompt")
+        page.get_by_role("button", name="Yes").wait_for(timeout=20_000)
+        assert s.highlighted == "red_cube"
+        screenshot(page, "browser-confirm")
+        assert answer_yes_until_execute(page, s) >= 1
+        wait_until(lambda: s.dialogue_state == "Execute", 20, "Execute")
+        page.get_by_role("button", name="Run task").click()
+        wait_until(lambda: s.execution is not None or s.execution_outcome, 20, "the run to start")
+        time.sleep(3.0)
+        screenshot(page, "browser-running")
+        outcome = wait_until(lambda: s.execution_outcome, 90, "the execution to finish")
+        assert outcome["status"] == "success", outcome
+        assert s.robot.resting_in("red_cube") == "box"
+        time.sleep(1.0)
+        screenshot(page, "browser-done")
+
+
+def test_dragging_the_gizmo_moves_the_arm():
+    with running_studio() as studio, chromium() as ctx:
+        page, client = open_studio(ctx, studio)
+        s = studio.session
+        time.sleep(4.0)  # the first frames of a software-rendered scene
+        start = np.asarray(s.robot_state().tcp.position)
+        handle = studio.app.gizmo.handle
+        rot = np.asarray(studio.app.gizmo.pose().se3().rotation().as_matrix())
+        # the gizmo's local y arrow (world -y when the gripper points down): grab it near its tip
+        arrow = start + rot[:, 1] * handle.scale * 0.7
+        box = canvas_box(page)
+        x0, y0 = project(client, box, arrow)
+        x1, y1 = project(client, box, arrow + rot[:, 1] * 0.15)
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        page.mouse.move(x1, y1, steps=15)
+        page.mouse.up()
+        moved = wait_until(
+            lambda: np.linalg.norm(np.asarray(s.robot_state().tcp.position) - start) > 0.03 and s.robot_state().tcp,
+            20,
+            "the arm to follow the gizmo",
+        )
+        tcp = np.asarray(moved.position)
+        assert abs(tcp[2] - start[2]) < 0.02  # moved along the arrow, not up or down
+        screenshot(page, "browser-gizmo")
+
+
+def test_export_downloads_a_valid_taught_task(tmp_path):
+    with running_studio() as studio, chromium() as ctx:
+        page, _client = open_studio(ctx, studio)
+        s = studio.session
+        command_box(page).fill("pick the red cube and place it in the box")
+        page.get_by_role("button", name="Send").click()
+        wait_until(lambda: s.dialogue_state == "Confirm", 20, "Confirm")
+        answer_yes_until_execute(page, s)
+        wait_until(lambda: s.export_task_json() is not None, 20, "a taught task")
+        page.get_by_text("Files", exact=True).click()
+        with page.expect_download(timeout=30_000) as download:
+            page.get_by_role("button", name="Export task").click()
+        path = tmp_path / "task.json"
+        download.value.save_as(path)
+        data = json.loads(path.read_text())
+        task = task_from_json(data, s.scene)
+        assert task.to_json()["format"] == "teachin-task/1"
+        assert data == s.export_task_json()
+
+
+def test_two_browsers_see_the_same_confirm_prompt():
+    with running_studio() as studio, chromium() as ctx_a, chromium() as ctx_b:
+        page_a, _ = open_studio(ctx_a, studio)
+        page_b, _ = open_studio(ctx_b, studio, known=1)
+        s = studio.session
+        command_box(page_a).fill("pick the cube")
+        page_a.get_by_role("button", name="Send").click()
+        wait_until(lambda: s.dialogue_state == "Confirm", 20, "Confirm")
+        prompt = s.prompt
+        for page in (page_a, page_b):
+            page.get_by_role("button", name="Yes").wait_for(timeout=20_000)
+            page.get_by_text(prompt).first.wait_for(timeout=20_000)
+        screenshot(page_b, "browser-second-client-confirm")
+        page_b.get_by_role("button", name="Yes").click()  # the other browser answers
+        wait_until(lambda: s.confirmations >= 1 and s.dialogue_state != "Confirm", 20, "the answer from B")
+        for page in (page_a, page_b):
+            page.get_by_role("button", name="Yes").wait_for(state="hidden", timeout=20_000)
