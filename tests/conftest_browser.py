@@ -78,20 +78,32 @@ def running_studio(scene: Any | None = None, autosave: Path | None = None) -> It
 @contextmanager
 def chromium() -> Iterator[Any]:
     """A fresh headless Chromium (its own profile dir), as a Playwright persistent context."""
+    with chromiums(1) as contexts:
+        yield contexts[0]
+
+
+@contextmanager
+def chromiums(count: int) -> Iterator[list[Any]]:
+    """``count`` separate Chromium processes (one Playwright: its sync API cannot be nested)."""
     from playwright.sync_api import sync_playwright
 
     exe = require_chromium()
-    profile = tempfile.mkdtemp(prefix="teachin-chromium-")
+    profiles = [tempfile.mkdtemp(prefix="teachin-chromium-") for _ in range(count)]
     with sync_playwright() as pw:
-        context = pw.chromium.launch_persistent_context(
-            profile, executable_path=str(exe), headless=False, args=CHROMIUM_FLAGS,
-            viewport=VIEWPORT, accept_downloads=True,
-        )
+        contexts = [
+            pw.chromium.launch_persistent_context(
+                profile, executable_path=str(exe), headless=False, args=CHROMIUM_FLAGS,
+                viewport=VIEWPORT, accept_downloads=True,
+            )
+            for profile in profiles
+        ]
         try:
-            yield context
+            yield contexts
         finally:
-            context.close()
-            shutil.rmtree(profile, ignore_errors=True)
+            for context in contexts:
+                context.close()
+            for profile in profiles:
+                shutil.rmtree(profile, ignore_errors=True)
 
 
 def wait_until(predicate: Callable[[], Any], timeout: float = 20.0, what: str = "condition") -> Any:

@@ -16,6 +16,7 @@ import pytest
 from conftest_browser import (
     canvas_box,
     chromium,
+    chromiums,
     command_box,
     open_studio,
     project,
@@ -122,7 +123,7 @@ def test_export_downloads_a_valid_taught_task(tmp_path):
 
 
 def test_two_browsers_see_the_same_confirm_prompt():
-    with running_studio() as studio, chromium() as ctx_a, chromium() as ctx_b:
+    with running_studio() as studio, chromiums(2) as (ctx_a, ctx_b):
         page_a, _ = open_studio(ctx_a, studio)
         page_b, _ = open_studio(ctx_b, studio, known=1)
         s = studio.session
