@@ -120,6 +120,8 @@ def test_gizmo_and_model_clip_the_hand_to_the_table(mode):
     mode.hand_handle.position = (-0.4, 1.5, HAND_HEIGHT)
     mode.advance(0.1)
     assert mode.state().coactor == pytest.approx((0.0, 0.8))
+    mode.scene_nodes.keep_hand_on_table()  # what letting go of the gizmo does
+    assert tuple(mode.hand_handle.position) == pytest.approx((0.0, 0.8, HAND_HEIGHT))
 
 
 def test_a_simulated_person_moves_the_hand_gizmo_and_cycles_complete(server, scene):
@@ -178,14 +180,31 @@ def test_reset_starts_over_and_clears_the_plots(mode):
 
 
 def test_plot_history_keeps_the_last_window(mode):
-    history = PlotHistory(window=2.0)
+    history = PlotHistory(window=2.0, yaw=mode.frame.yaw)
     for _ in range(50):
         mode.advance(0.1)
         history.append(mode.state())
     t, x1, x2, phi, theta = history.columns()
     assert t[-1] == pytest.approx(5.0) and t[0] >= 3.0 - 1e-9
     assert len(t) == len(x1) == len(x2) == len(phi) == len(theta) in (20, 21)
-    assert np.all(np.abs(phi) <= math.pi + 1e-9) and np.all(np.isfinite(theta))
+    assert abs(phi[-1]) <= math.pi + 1e-9 and np.all(np.abs(theta - phi) <= math.pi + 1e-9)
+
+
+def test_plotted_heading_is_continuous_and_holds_while_the_hand_stands_still(scene):
+    """The robot returns home along the +-pi cut, then idles there: no flicker, no spin."""
+    from studio.joint import JointTask
+
+    task = JointTask.interactive(seed=0)
+    history = PlotHistory(window=30.0, yaw=TableFrame.for_scene(scene, task.config).yaw)
+    for _ in range(150):  # with seed 0 the robot passes, walks home and waits (15 s)
+        task.step(0.1)
+        history.append(task.state())
+    t, _, _, phi, _ = history.columns()
+    homing = (t > 4.4) & (t < 6.3)  # from the pass location straight home: heading ~ +-pi
+    assert np.all(np.abs(np.diff(phi[homing])) < 0.2)
+    assert abs(abs(np.mean(phi[homing])) - math.pi) < 0.1
+    idle = t > 8.0  # home since about 6.3 s
+    assert np.ptp(phi[idle]) < 1e-9
 
 
 def test_urdf_configuration_closes_the_fingers_only_while_holding():

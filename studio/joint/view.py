@@ -59,7 +59,7 @@ class JointActionMode:
         self._browser_hand = coactor is None
         self.frame = TableFrame.for_scene(scene, self._task.config)
         self._follower = TcpFollower(scene.robot_base)
-        self._history = PlotHistory()
+        self._history = PlotHistory(yaw=self.frame.yaw)
         self._nodes = JointSceneNodes(server, scene, self.frame, self._task.config, root)
         self._panel = JointPanel(server, on_reset=self.reset, label=label)
         self._period = 1.0 / frame_rate
@@ -112,6 +112,11 @@ class JointActionMode:
     def hand_handle(self) -> viser.TransformControlsHandle:
         """The person's hand: its local position is the model's table (x, y) in metres."""
         return self._nodes.hand
+
+    @property
+    def scene_nodes(self) -> JointSceneNodes:
+        """The mode's scene nodes (root frame, discs, hand gizmo, robot)."""
+        return self._nodes
 
     @property
     def joints(self) -> tuple[float, ...]:
@@ -198,7 +203,7 @@ def serve(
     server.scene.add_light_hemisphere("/lights/sky", intensity=1.0)
     server.scene.add_light_directional("/lights/sun", intensity=1.5, position=(1.0, -1.0, 3.0))
     cam = server.initial_camera
-    cam.position, cam.look_at, cam.up = (2.35, -1.05, 1.35), (0.62, 0.0, 0.05), (0.0, 0.0, 1.0)
+    cam.position, cam.look_at, cam.up = (1.85, -0.78, 0.98), (0.62, 0.0, 0.05), (0.0, 0.0, 1.0)
     coactor = None
     if simulated_person:
         coactor = PersonPopulation().draw(np.random.default_rng(seed), "robot")

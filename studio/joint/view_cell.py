@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from studio.joint.dynamics import wrap_angle
 from studio.joint.task import JointState, TaskConfig
 from studio.pose import DOWN_WXYZ, Pose
 from studio.scene import Scene
@@ -141,25 +142,46 @@ def goal_direction(state: JointState) -> float | None:
 class PlotHistory:
     """The last ``window`` seconds of x1, x2, heading phi and goal direction theta_g.
 
-    theta_g is undefined while the hand rests on its goal; the plot keeps its last value
-    there so uPlot draws a continuous line next to phi settling onto it.
+    Angles are in the world frame (``yaw`` is the model table's), so 0 points at the
+    person. They are unwrapped, so a reach along the +-pi cut draws a line instead of
+    flickering between +pi and -pi, and :meth:`columns` shifts the window by whole
+    turns so its newest heading lies in [-pi, pi]. The plotted heading is the hand's
+    direction of travel: it holds while the hand stands still, where the model's phi
+    has nothing to steer and may turn in place. theta_g is drawn within half a turn of
+    phi and holds its last value while the hand rests on its goal.
     """
 
     SERIES = ("time", "x1", "x2", "heading", "goal_direction")
 
-    def __init__(self, window: float = 20.0) -> None:
+    def __init__(self, window: float = 20.0, yaw: float = 0.0) -> None:
         self.window = window
+        self.yaw = yaw
         self._rows: deque[tuple[float, float, float, float, float]] = deque()
+        self._last_robot: tuple[float, float] | None = None
 
     def append(self, state: JointState) -> None:
         if self._rows and state.time <= self._rows[-1][0]:
             return
-        theta = goal_direction(state)
-        if theta is None:
-            theta = self._rows[-1][4] if self._rows else state.robot_heading
-        self._rows.append((state.time, state.x1, state.x2, state.robot_heading, theta))
+        phi, theta = self._angles(state)
+        self._last_robot = state.robot
+        self._rows.append((state.time, state.x1, state.x2, phi, theta))
         while self._rows and self._rows[0][0] < state.time - self.window:
             self._rows.popleft()
+
+    def _angles(self, state: JointState) -> tuple[float, float]:
+        """Unwrapped world heading (held while still) and goal direction beside it."""
+        raw = self.yaw + state.robot_heading
+        if not self._rows:
+            phi = float(wrap_angle(raw))
+            return phi, phi
+        _, _, _, last_phi, last_theta = self._rows[-1]
+        assert self._last_robot is not None
+        still = math.dist(state.robot, self._last_robot) < 1e-4
+        phi = last_phi if still else last_phi + float(wrap_angle(raw - last_phi))
+        goal = goal_direction(state)
+        if goal is None:
+            return phi, last_theta
+        return phi, phi + float(wrap_angle(self.yaw + goal - phi))
 
     def clear(self) -> None:
         self._rows.clear()
@@ -172,4 +194,6 @@ class PlotHistory:
         rows = list(self._rows) or [(0.0, 0.0, 0.0, 0.0, 0.0)]
         if len(rows) == 1:
             rows = [rows[0], rows[0]]
-        return tuple(np.asarray(col, dtype=float) for col in zip(*rows, strict=True))
+        t, x1, x2, phi, theta = (np.asarray(col, dtype=float) for col in zip(*rows, strict=True))
+        turns = 2 * math.pi * round(phi[-1] / (2 * math.pi))
+        return t, x1, x2, phi - turns, theta - turns

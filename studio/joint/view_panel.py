@@ -26,7 +26,7 @@ _COUNTS = """\
 
 def _chart(
     server: viser.ViserServer, title: str, labels: tuple[str, str], colors: tuple[str, str],
-    y_range: tuple[float, float],
+    y_range: tuple[float, float] | None = None,
 ) -> viser.GuiUplotHandle:
     empty = tuple(np.zeros(2) for _ in range(3))
     series = (
@@ -34,7 +34,8 @@ def _chart(
         *(uplot.Series(label=lab, stroke=col, width=2) for lab, col in zip(labels, colors,
                                                                              strict=True)),
     )
-    scales = {"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(range=y_range)}
+    y_scale = uplot.Scale(auto=True) if y_range is None else uplot.Scale(range=y_range)
+    scales = {"x": uplot.Scale(time=False, auto=True), "y": y_scale}
     return server.gui.add_uplot(
         empty, series, title=title, scales=scales, aspect=1.6, legend=uplot.Legend(show=True)
     )
@@ -56,8 +57,8 @@ class JointPanel:
                 ("#2a9d4b", "#d2322a"), (-1.5, 1.5),
             )
             self.heading_plot = _chart(
-                server, "Heading (robot, rad)", ("phi", "theta_g"), ("#1f5fbf", "#999999"),
-                (-3.3, 3.3),
+                server, "Heading (robot, rad; 0 = towards you)", ("phi", "theta_g"),
+                ("#1f5fbf", "#999999"),
             )
         self.reset_button.on_click(lambda _event: on_reset())
         self._shown: dict[str, str] = {}

@@ -130,16 +130,30 @@ class JointSceneNodes:
                 position=(float(rx), float(ry), 0.0025),
             )
 
-    @staticmethod
+    def keep_hand_on_table(self) -> None:
+        """Put a hand dragged past the table's edge back on the edge, where the model has it.
+
+        viser's ``translation_limits`` cannot do this: drei's PivotControls applies them
+        to the drag offset since the gizmo was (re)mounted, not to its position.
+        """
+        x, y = self.hand_xy()
+        self.place_hand((min(max(x, 0.0), self._size[0]), min(max(y, 0.0), self._size[1])))
+
     def _add_hand(
-        server: viser.ViserServer, name: str, config: TaskConfig
+        self, server: viser.ViserServer, name: str, config: TaskConfig
     ) -> viser.TransformControlsHandle:
-        """A gizmo that slides only in the table plane and stops at the table's edges."""
+        """A gizmo that slides only in the table plane, back onto the table when let go."""
         rest = config.rest_positions()[1]
-        limits = ((0.0, config.table_length), (0.0, config.table_width), (HAND_HEIGHT,) * 2)
+        self._size = (config.table_length, config.table_width)
         hand = server.scene.add_transform_controls(
             name, scale=GIZMO_SCALE, active_axes=(True, True, False), disable_rotations=True,
-            translation_limits=limits, position=np.array([rest[0], rest[1], HAND_HEIGHT]),
+            position=np.array([rest[0], rest[1], HAND_HEIGHT]),
         )
         server.scene.add_icosphere(f"{name}/marker", radius=HAND_RADIUS, color=_SKIN)
+
+        @hand.on_update
+        def _(event: viser.TransformControlsEvent) -> None:
+            if event.phase == "end":
+                self.keep_hand_on_table()
+
         return hand
