@@ -61,8 +61,9 @@ def serve(broker: Broker, scene: Scene) -> Iterator[Callable[[str], RobotServer]
     servers: list[RobotServer] = []
 
     def start(cell: str) -> RobotServer:
-        twins = [t.id for t in scene.twins]
-        servers.append(RobotServer(SimRobot(scene), broker.url, cell, twins, time_scale=TIME_SCALE).start())
+        twins, fixed = [t.id for t in scene.twins], [t.id for t in scene.twins if t.static]
+        robot = SimRobot(scene)
+        servers.append(RobotServer(robot, broker.url, cell, twins, fixed=fixed, time_scale=TIME_SCALE).start())
         return servers[-1]
 
     yield start
@@ -364,5 +365,6 @@ def test_a_studio_that_vanishes_mid_motion_gets_its_motion_stopped(broker: Broke
         lambda: [e for e in observer.events() if e["kind"] == "stopped" and e["command"] == "vanishing:1"],
         10, "the robot to stop the vanished studio's motion",
     )  # fmt: skip
-    assert stopped and not observer.state().busy
+    assert stopped[0]["message"] == "stopped on request"
+    wait_until(lambda: not observer.state().busy, 2, "the state stream to show the arm still")
     assert not joints_near(observer, FAR)

@@ -75,7 +75,8 @@ def _make_server(args: argparse.Namespace) -> RobotServer | None:
         return None
     info = {"name": scene.name, "hash": scene.content_hash}
     twins = [t.id for t in scene.twins]
-    return RobotServer(SimRobot(scene), args.broker, args.cell, twins,
+    fixed = [t.id for t in scene.twins if t.static]
+    return RobotServer(SimRobot(scene), args.broker, args.cell, twins, fixed=fixed,
                        time_scale=args.time_scale, scene_info=info)
 
 

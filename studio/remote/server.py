@@ -58,13 +58,17 @@ class RobotServer:
         cell: str,
         twins: Sequence[str] = (),
         *,
+        fixed: Sequence[str] = (),
         time_scale: float = 1.0,
         loop_hz: float = LOOP_HZ,
         scene_info: dict[str, str] | None = None,
     ) -> None:
-        """``time_scale`` > 1 runs a *simulated* robot faster than real time (tests); a
+        """``fixed`` are twins that never move (the table, a bolted-down box): measured once.
+        ``time_scale`` > 1 runs a *simulated* robot faster than real time (tests); a
         real arm is 1. ``scene_info`` ({"name", "hash"}) lets studios check they agree."""
-        self.robot, self.topics, self.twins = robot, Topics(cell), tuple(twins)
+        self.robot, self.topics = robot, Topics(cell)
+        self.twins = tuple(t for t in twins if t not in fixed)
+        self._fixed, self._fixed_ids = None, tuple(t for t in twins if t in fixed)
         self.time_scale, self.period = float(time_scale), 1.0 / loop_hz
         self.session = uuid.uuid4().hex[:12]
         self.scene_info = scene_info
@@ -279,16 +283,21 @@ class RobotServer:
         now = self.robot.state().time
         if self._objects_cache is not None and self._objects_cache[0] == now:
             return self._objects_cache[1]
+        if self._fixed is None:
+            self._fixed = self._measure(self._fixed_ids)
+        body = {**self._fixed, **self._measure(self.twins)}
+        self._objects_cache = (now, body)
+        return body
+
+    def _measure(self, twins: Sequence[str]) -> dict[str, Any]:
         poses, resting = {}, {}
-        for twin in self.twins:
+        for twin in twins:
             try:
                 poses[twin] = self.robot.object_pose(twin)
                 resting[twin] = self.robot.resting_in(twin)
             except Exception:  # a twin the robot cannot see right now is left out
                 log.debug("robot %s: no pose for %s", self.topics.cell, twin, exc_info=True)
-        body = objects_body(poses, resting)
-        self._objects_cache = (now, body)
-        return body
+        return objects_body(poses, resting)
 
 
 def _event_for_result(kind: str | None, status: str) -> str | None:
