@@ -153,6 +153,9 @@ def test_pick_and_place_through_mqtt_succeeds(serve, studio, scene: Scene) -> No
     kinds = [e["kind"] for e in robot.events()]
     assert "grasped" in kinds and "arrived" in kinds
     assert robot.resting_in("red_cube") == "box"
+    robot.reset()  # a query: the cell as the scene file describes it
+    wait_until(lambda: robot.resting_in("red_cube") == "table", 2, "the cube back on the table")
+    assert joints_near(robot, HOME_JOINTS)
 
 
 def test_state_stream_runs_at_30_hz_or_more(serve, studio) -> None:
