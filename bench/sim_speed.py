@@ -16,29 +16,29 @@ from studio.task.plan import Execution, PickPlace, run_blocking
 
 
 def main(repeats: int = 3) -> None:
+    """Ours and bare stepping alternate, so the machine's noise hits both alike."""
     scene = load_scene()
     robot = SimRobot(scene)
-    runs = []
+    bare = World(scene)
+    runs, bare_walls = [], []
     for _ in range(repeats):
         for obj, dest in (("red_cube", "box"), ("mug", "tray")):
             robot.reset()
             t0 = time.perf_counter()
             out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, obj, dest)))
             runs.append((obj, dest, out.status, out.sim_seconds, time.perf_counter() - t0))
+            t0 = time.perf_counter()
+            for _ in range(int(out.sim_seconds / TIME_STEP)):
+                bare.client.stepSimulation()
+            bare_walls.append(time.perf_counter() - t0)
     robot.close()
-    bare = World(scene)
-    steps = int(sum(r[3] for r in runs) / TIME_STEP)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        bare.client.stepSimulation()
-    bare_wall = time.perf_counter() - t0
     bare.close()
-    ours_wall = sum(r[4] for r in runs)
+    ours_wall, bare_wall = sum(r[4] for r in runs), sum(bare_walls)
     sim = sum(r[3] for r in runs)
-    print(f"{'run':22s} {'status':8s} {'sim s':>7s} {'wall s':>7s} {'x real time':>11s}")
-    for obj, dest, st, s, w in runs:
-        print(f"{obj + ' -> ' + dest:22s} {st:8s} {s:7.2f} {w:7.3f} {s / w:11.1f}")
-    print(f"{'bare stepSimulation':22s} {'':8s} {sim:7.2f} {bare_wall:7.3f} {sim / bare_wall:11.1f}")
+    print(f"{'run':22s} {'status':8s} {'sim s':>7s} {'wall s':>7s} {'bare s':>7s} {'x real time':>11s}")
+    for (obj, dest, st, s_, w), b in zip(runs, bare_walls, strict=True):
+        print(f"{obj + ' -> ' + dest:22s} {st:8s} {s_:7.2f} {w:7.3f} {b:7.3f} {s_ / w:11.1f}")
+    print(f"{'bare stepSimulation':22s} {'':8s} {sim:7.2f} {bare_wall:7.3f} {'':7s} {sim / bare_wall:11.1f}")
     print(f"ratios: real-time factor {sim / ours_wall:.1f}x, overhead vs bare stepSimulation {ours_wall / bare_wall:.2f}x")
 
 
