@@ -1,0 +1,45 @@
+"""The scripted sessions in tests/data/sessions, each against its expected result."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from studio.dialogue.cli_run import parse_script, play
+from studio.paths import ROOT
+from studio.scene import load_scene
+from studio.session import Session
+
+SESSIONS = sorted((Path(__file__).parent / "data" / "sessions").glob("*.jsonl"))
+
+
+def subset_mismatches(expected, actual, where=""):
+    """Every expected key must match; extra keys in the actual result are fine."""
+    if isinstance(expected, dict):
+        if not isinstance(actual, dict):
+            return [f"{where}: expected an object, got {actual!r}"]
+        out = []
+        for k, v in expected.items():
+            out += subset_mismatches(v, actual.get(k), f"{where}.{k}")
+        return out
+    return [] if expected == actual else [f"{where}: expected {expected!r}, got {actual!r}"]
+
+
+@pytest.mark.parametrize("script", SESSIONS, ids=lambda p: p.stem)
+def test_scripted_session(script):
+    spec = json.loads(script.with_suffix(".expected.json").read_text())
+    session = Session(load_scene(ROOT / spec["scene"]))
+    try:
+        play(session, parse_script(script.read_text()))
+        result = session.result_json()
+    finally:
+        session.robot.close()
+    problems = subset_mismatches(spec["expect"], result)
+    transcript = "\n".join(f"{t['who']}: {t['text']}" for t in result["transcript"])
+    assert not problems, "\n".join(problems) + "\n" + transcript
+
+
+def test_there_are_enough_sessions():
+    assert len(SESSIONS) >= 5
