@@ -187,7 +187,7 @@ def test_plot_history_keeps_the_last_window(mode):
     t, x1, x2, phi, theta = history.columns()
     assert t[-1] == pytest.approx(5.0) and t[0] >= 3.0 - 1e-9
     assert len(t) == len(x1) == len(x2) == len(phi) == len(theta) in (20, 21)
-    assert abs(phi[-1]) <= math.pi + 1e-9 and np.all(np.abs(theta - phi) <= math.pi + 1e-9)
+    assert np.all(np.abs(phi) <= 1.5 * math.pi) and np.all(np.abs(theta - phi) <= math.pi + 1e-9)
 
 
 def test_plotted_heading_is_continuous_and_holds_while_the_hand_stands_still(scene):

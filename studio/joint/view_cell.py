@@ -31,6 +31,8 @@ HOVER_HEIGHT = 0.08
 #: objects. The gripper-down TCP is reachable from 0.17 m to 1.29 m at hover height, and
 #: 0.19 m puts the model's whole spawn area (1.04 m long) inside that ring.
 NEAR_CLEARANCE = 0.19
+#: The plotted heading stays within this many radians of 0 (see PlotHistory).
+_HEADING_BOUND = 1.5 * math.pi
 #: Radius of the green object disc (m); the closed gripper holds it at this half-width.
 OBJECT_RADIUS = 0.035
 
@@ -143,12 +145,12 @@ class PlotHistory:
     """The last ``window`` seconds of x1, x2, heading phi and goal direction theta_g.
 
     Angles are in the world frame (``yaw`` is the model table's), so 0 points at the
-    person. They are unwrapped, so a reach along the +-pi cut draws a line instead of
-    flickering between +pi and -pi, and :meth:`columns` shifts the window by whole
-    turns so its newest heading lies in [-pi, pi]. The plotted heading is the hand's
-    direction of travel: it holds while the hand stands still, where the model's phi
-    has nothing to steer and may turn in place. theta_g is drawn within half a turn of
-    phi and holds its last value while the hand rests on its goal.
+    person. Within a reach they are unwrapped, so a reach along the +-pi cut draws a
+    line instead of flickering between +pi and -pi; each reach starts in (-pi, pi], and
+    a heading past +-1.5 pi jumps back by a turn, so the axis stays readable (fast turns
+    sampled at 10 Hz are ambiguous and would otherwise add up). The plotted heading is the hand's direction of travel: it holds while the
+    hand stands still, where the model's phi has nothing to steer and may turn in place.
+    theta_g is drawn within half a turn of phi and holds while the hand rests on its goal.
     """
 
     SERIES = ("time", "x1", "x2", "heading", "goal_direction")
@@ -158,6 +160,7 @@ class PlotHistory:
         self.yaw = yaw
         self._rows: deque[tuple[float, float, float, float, float]] = deque()
         self._last_robot: tuple[float, float] | None = None
+        self._was_still = True
 
     def append(self, state: JointState) -> None:
         if self._rows and state.time <= self._rows[-1][0]:
@@ -177,7 +180,15 @@ class PlotHistory:
         _, _, _, last_phi, last_theta = self._rows[-1]
         assert self._last_robot is not None
         still = math.dist(state.robot, self._last_robot) < 1e-4
-        phi = last_phi if still else last_phi + float(wrap_angle(raw - last_phi))
+        if still:
+            phi = last_phi
+        elif self._was_still:  # a new reach: continuity with the held value means nothing
+            phi = float(wrap_angle(raw))
+        else:
+            phi = last_phi + float(wrap_angle(raw - last_phi))
+            if abs(phi) > _HEADING_BOUND:  # keep the axis readable: jump back by a turn
+                phi = float(wrap_angle(phi))
+        self._was_still = still
         goal = goal_direction(state)
         if goal is None:
             return phi, last_theta
@@ -185,6 +196,8 @@ class PlotHistory:
 
     def clear(self) -> None:
         self._rows.clear()
+        self._last_robot = None
+        self._was_still = True
 
     def __len__(self) -> int:
         return len(self._rows)
@@ -194,6 +207,4 @@ class PlotHistory:
         rows = list(self._rows) or [(0.0, 0.0, 0.0, 0.0, 0.0)]
         if len(rows) == 1:
             rows = [rows[0], rows[0]]
-        t, x1, x2, phi, theta = (np.asarray(col, dtype=float) for col in zip(*rows, strict=True))
-        turns = 2 * math.pi * round(phi[-1] / (2 * math.pi))
-        return t, x1, x2, phi - turns, theta - turns
+        return tuple(np.asarray(col, dtype=float) for col in zip(*rows, strict=True))
