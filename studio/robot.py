@@ -24,6 +24,14 @@ ResultStatus = Literal["ok", "unreachable", "dropped", "stopped", "contact", "ti
 _ids = itertools.count(1)
 
 
+class RobotUnavailable(RuntimeError):
+    """The robot cannot be asked right now (offline, or no answer in time); says which.
+
+    Back ends raise it from queries (``reachable``, ``object_pose``); the session
+    turns it into a spoken "the robot is offline" and keeps everything taught.
+    """
+
+
 def next_command_id() -> str:
     return f"c{next(_ids)}"
 

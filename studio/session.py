@@ -16,6 +16,7 @@ narrow robot interface.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -30,7 +31,7 @@ from studio.dialogue.language import LanguageModel, Reference, Understanding, co
 from studio.dialogue.pointing import PointingResult, resolve_ray
 from studio.grasp import default_grasp, lifted
 from studio.pose import DOWN_WXYZ, Pose
-from studio.robot import Command, Robot, RobotState
+from studio.robot import Command, Robot, RobotState, RobotUnavailable
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Approach, Param, Ready, Refused, Request, TransitionError
@@ -83,6 +84,21 @@ class FusionWindow:
     after: float = 3.0
 
 
+def _robot_guard(method):
+    """A robot that goes offline mid-call is reported, never raised into a front end."""
+
+    @functools.wraps(method)
+    def wrapper(self: Session, *args: Any, **kwargs: Any) -> Any:
+        with self.lock:
+            try:
+                return method(self, *args, **kwargs)
+            except RobotUnavailable as exc:
+                self._robot_offline(str(exc))
+                return None
+
+    return wrapper
+
+
 @dataclass
 class Session:
     """A teaching session in one scene, with one robot."""
@@ -112,9 +128,11 @@ class Session:
         self._approach_cid: str | None = None
         self._after_drop = False
         self._choices: tuple[Any, ...] = ()
+        self._offline = False
         self.prompt = replies.request("object")
 
     # ===== inputs ==================================================================
+    @_robot_guard
     def say(self, text: Any, modality: str = "typed") -> None:
         """An utterance (typed or spoken). Never raises; nonsense gets a polite reply."""
         with self.lock:
@@ -129,6 +147,7 @@ class Session:
                 return
             self._handle(u, mod, self._gesture_near(self.clock))
 
+    @_robot_guard
     def point(self, target: Any) -> None:
         """A pointing gesture: a twin id, ``{"origin", "direction"}`` ray, or ``{"at": [x, y, z]}``."""
         with self.lock:
@@ -149,12 +168,14 @@ class Session:
                 self._gestures.append(gesture)
             self._changed()
 
+    @_robot_guard
     def confirm(self, yes: bool) -> None:
         """A yes/no from a button."""
         with self.lock:
             self._log("user", "Yes" if yes else "No")
             self._answer(bool(yes), Modality.CONFIRMATION)
 
+    @_robot_guard
     def guide(self, pose: Pose) -> str | None:
         """The person dragged the TCP to ``pose``: the arm follows by IK. Returns a message if not."""
         with self.lock:
@@ -177,14 +198,17 @@ class Session:
             self._changed()
             return None
 
+    @_robot_guard
     def run_task(self) -> None:
         with self.lock:
             self._execute()
 
+    @_robot_guard
     def stop(self) -> None:
         with self.lock:
             self._stop("Stopped.")
 
+    @_robot_guard
     def reset(self) -> None:
         """Start over: forget the task, the arm goes back to its start, objects stay where they are."""
         with self.lock:
@@ -201,12 +225,14 @@ class Session:
             self.robot.submit(Command("move_joints", joints=HOME_JOINTS))  # type: ignore[union-attr]
             self._say("Let's start over. " + replies.request("object"))
 
+    @_robot_guard
     def advance(self, seconds: float) -> None:
         """Let time pass: the robot moves, executions progress, fusion windows expire."""
         with self.lock:
             seconds = max(0.0, float(seconds))
             self.robot.advance(seconds)  # type: ignore[union-attr]
             self.clock += seconds
+            self._watch_online()
             if self.execution is not None:
                 out = self.execution.poll()
                 if out is not None:
@@ -475,6 +501,7 @@ class Session:
         frame = _upright(self.robot.object_pose(obj))  # type: ignore[union-attr]
         return {Param(label): tcp.relative_to(frame)}
 
+    @_robot_guard
     def teach_current_pose(self, label: str) -> None:
         """Buttons 'Teach as pregrasp/grasp/postgrasp/destination'."""
         with self.lock:
@@ -751,6 +778,26 @@ class Session:
                 self._pending_prov = {Param.D: Modality.POINTING}
                 self._give({Param.D: dests[0]}, Modality.POINTING)
                 self._changed()
+
+    # ===== a remote robot coming and going =========================================
+    def _watch_online(self) -> None:
+        online = self.robot.state().online  # type: ignore[union-attr]
+        if not online and not self._offline:
+            self._robot_offline("no connection")
+        elif online and self._offline:
+            self._offline = False
+            self._say("The robot is back online. " + self._next_question())
+
+    def _robot_offline(self, why: str) -> None:
+        """Stop what runs, keep every taught parameter, tell the person once."""
+        if self.execution is not None:
+            self.execution = None
+            self.state = _back_to_teach(self.state)
+            self.execution_outcome = {"status": "error", "message": f"the robot went offline ({why})"}
+        if not self._offline:
+            self._offline = True
+            self._say(f"The robot is offline ({why}). Everything you taught is kept; I'll carry on when it is back.")
+        self._changed()
 
     # ===== helpers =================================================================
     def _positions(self) -> dict[str, tuple[float, float, float]]:

@@ -29,7 +29,7 @@ from studio.remote.protocol import (
     result_from,
     state_from,
 )
-from studio.robot import Command, CommandResult, RobotState
+from studio.robot import RobotUnavailable, Command, CommandResult, RobotState
 
 log = logging.getLogger("studio.remote")
 
@@ -38,10 +38,6 @@ DEFAULT_TIMEOUT = 5.0
 #: session (a broker restart also fires its last will); then they are ``offline``.
 OFFLINE_GRACE = 1.5
 _NO_STATE = RobotState((0.0,) * 6, Pose((0.0, 0.0, 0.0)), 0.0, False, None, False, online=False)
-
-
-class RobotUnavailable(RuntimeError):
-    """The robot cannot be asked right now (offline, or no answer in time); says which."""
 
 
 @dataclass

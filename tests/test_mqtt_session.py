@@ -1,0 +1,87 @@
+"""The teaching session with its robot behind a real Mosquitto broker, in another process."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from test_mqtt import robot_process, stop_process
+
+from studio.dialogue.cli_run import parse_script, play
+from studio.remote.broker import Broker, BrokerError
+from studio.remote.client import connect_robot
+from studio.scene import load_scene
+from studio.session import Session
+from studio.task.model import Param
+
+pytestmark = pytest.mark.mqtt
+SESSIONS = Path(__file__).parent / "data" / "sessions"
+
+
+@pytest.fixture
+def broker():
+    try:
+        b = Broker().start()
+    except BrokerError as exc:
+        pytest.fail(f"these tests need Mosquitto (Debian package 'mosquitto'): {exc}")
+    yield b
+    b.close()
+
+
+def remote_session(broker: Broker, cell: str) -> Session:
+    return Session(load_scene(), robot=connect_robot(broker.url, cell, timeout=30))
+
+
+def test_scripted_teach_and_run_passes_unchanged_over_mqtt(broker):
+    proc = robot_process(broker, "cellA")
+    session = None
+    try:
+        session = remote_session(broker, "cellA")
+        play(session, parse_script((SESSIONS / "paper_sentence.jsonl").read_text()))
+        doc = session.result_json()
+        expected = json.loads((SESSIONS / "paper_sentence.expected.json").read_text())["expect"]
+        assert doc["state"] == expected["state"], doc["transcript"]
+        assert doc["confirmations"] == expected["confirmations"]
+        assert doc["params"]["object"] == "red_cube" and doc["params"]["destination"] == "box"
+        assert doc["execution"]["status"] == "success" and doc["execution"]["placed_in"] == "box"
+    finally:
+        if session is not None:
+            session.robot.close()
+        stop_process(proc)
+
+
+def test_robot_killed_mid_motion_keeps_the_task_and_carries_on(broker):
+    proc = robot_process(broker, "cellB")
+    session = None
+    try:
+        session = remote_session(broker, "cellB")
+        play(session, parse_script("\n".join((SESSIONS / "paper_sentence.jsonl").read_text().splitlines()[:4])))
+        assert session.dialogue_state == "Execute"
+        session.say("go")
+        session.advance(1.0)
+        proc.kill()
+        proc.wait()
+        for _ in range(120):
+            session.advance(0.05)
+            if any("offline" in t.text for t in session.transcript if t.who == "robot"):
+                break
+        assert any("offline" in t.text for t in session.transcript if t.who == "robot")
+        assert session.state.memory[Param.O] == "red_cube" and session.state.memory[Param.D] == "box"
+        assert session.execution is None
+        proc = robot_process(broker, "cellB")  # a robot comes back (a fresh cell: objects at home)
+        for _ in range(400):
+            session.advance(0.05)
+            if session.robot.state().online and any("back online" in t.text for t in session.transcript):
+                break
+        assert any("back online" in t.text for t in session.transcript)
+        session.say("go")
+        for _ in range(1200):
+            session.advance(0.05)
+            if session.execution is None and session.execution_outcome:
+                break
+        assert session.execution_outcome["status"] == "success", session.transcript[-3:]
+    finally:
+        if session is not None:
+            session.robot.close()
+        stop_process(proc)
