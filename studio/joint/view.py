@@ -213,7 +213,10 @@ def serve(
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m studio.joint.view",
+        description="Serve the Joint action mode alone on 127.0.0.1: share a pick-and-place with the UR-10.",
+    )
     parser.add_argument("--port", type=int, default=8080, help="port on 127.0.0.1 (0: any)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the model's randomness")
     parser.add_argument("--simulated-person", action="store_true",
