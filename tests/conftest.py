@@ -36,3 +36,16 @@ def sim_robot(scene):
     robot = SimRobot(scene)
     yield robot
     robot.close()
+
+
+@pytest.fixture
+def broker():
+    """A private Mosquitto on a free loopback port (the real broker, never the system one)."""
+    from studio.remote.broker import Broker, BrokerError
+
+    try:
+        b = Broker().start()
+    except BrokerError as exc:
+        pytest.fail(f"these tests need Mosquitto (Debian package 'mosquitto'): {exc}")
+    yield b
+    b.close()

@@ -20,7 +20,7 @@ from typing import Any
 import paho.mqtt.client as mqtt
 import pytest
 
-from studio.remote.broker import Broker, BrokerError, free_port
+from studio.remote.broker import Broker, free_port, terminate
 from studio.remote.client import MqttRobot, RobotUnavailable, connect_robot
 from studio.remote.protocol import PayloadError, Topics, decode, encode
 from studio.remote.server import RobotServer
@@ -38,16 +38,6 @@ NEAR = (0.3, -1.9, 1.9, -1.571, -1.571, 0.0)
 
 
 # ----- fixtures and helpers -----------------------------------------------------------
-
-
-@pytest.fixture
-def broker() -> Iterator[Broker]:
-    try:
-        b = Broker().start()
-    except BrokerError as exc:
-        pytest.fail(f"these tests need Mosquitto (Debian package 'mosquitto'): {exc}")
-    yield b
-    b.close()
 
 
 @pytest.fixture(scope="module")
@@ -131,13 +121,7 @@ def robot_process(broker: Broker, cell: str, time_scale: float = TIME_SCALE) -> 
 
 
 def stop_process(proc: subprocess.Popen[bytes]) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    terminate(proc)
 
 
 # ----- the whole task -----------------------------------------------------------------

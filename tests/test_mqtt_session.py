@@ -9,7 +9,7 @@ import pytest
 from test_mqtt import robot_process, stop_process
 
 from studio.dialogue.cli_run import parse_script, play
-from studio.remote.broker import Broker, BrokerError
+from studio.remote.broker import Broker
 from studio.remote.client import connect_robot
 from studio.scene import load_scene
 from studio.session import Session
@@ -17,16 +17,6 @@ from studio.task.model import Param
 
 pytestmark = pytest.mark.mqtt
 SESSIONS = Path(__file__).parent / "data" / "sessions"
-
-
-@pytest.fixture
-def broker():
-    try:
-        b = Broker().start()
-    except BrokerError as exc:
-        pytest.fail(f"these tests need Mosquitto (Debian package 'mosquitto'): {exc}")
-    yield b
-    b.close()
 
 
 def remote_session(broker: Broker, cell: str) -> Session:

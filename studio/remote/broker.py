@@ -46,6 +46,18 @@ def port_open(port: int, host: str = "127.0.0.1") -> bool:
         return False
 
 
+def terminate(proc: subprocess.Popen, grace: float = 5.0) -> None:
+    """SIGTERM, then SIGKILL after ``grace`` seconds; returns once the process is gone."""
+    if proc.poll() is not None:
+        return
+    proc.terminate()
+    try:
+        proc.wait(timeout=grace)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
 class Broker:
     """One mosquitto process; ``start()``/``stop()`` may be repeated (same port each time)."""
 
@@ -84,14 +96,8 @@ class Broker:
     def stop(self) -> None:
         """Terminate mosquitto (clients see their connection drop) and wait for it."""
         proc, self._proc = self._proc, None
-        if proc is None or proc.poll() is not None:
-            return
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        if proc is not None:
+            terminate(proc)
 
     def restart(self) -> None:
         self.stop()
