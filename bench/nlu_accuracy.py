@@ -8,7 +8,10 @@ params and deixis flags that are set) and exact-frame accuracy. Then latency of 
 ``understand()``, and last the ratios: batch parsing (each scene loaded once) against
 re-loading the scene for every line, both measured here in the same run.
 
-    python bench/nlu_accuracy.py [--errors]
+    python bench/nlu_accuracy.py [--errors] [--file PATH.jsonl ...]
+
+``--file`` scores only the given files (any path); the expected frame may be under
+``"expect"`` or ``"expected"`` (the blind set, written by a second person, uses the latter).
 """
 
 from __future__ import annotations
@@ -31,13 +34,22 @@ PARAMS = ("object", "destination", "release", "force")
 DEIXIS = ("object", "destination")
 
 
-def load(data_dir: Path = DATA) -> list[dict[str, Any]]:
+def load_file(path: Path) -> list[dict[str, Any]]:
+    """The rows of one set, each tagged with its split (the file's stem) and its expected
+    frame under ``"expect"`` whichever of the two spellings the file used."""
     rows = []
-    for path in sorted(data_dir.glob("*.jsonl")):
-        for line in path.read_text(encoding="utf-8").splitlines():
-            if line.strip():
-                rows.append({**json.loads(line), "split": path.stem})
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if line.strip():
+            row = json.loads(line)
+            row["expect"] = row.get("expect", row.get("expected"))
+            rows.append({**row, "split": path.stem})
     return rows
+
+
+def load(data_dir: Path = DATA, files: list[Path] | None = None) -> list[dict[str, Any]]:
+    """Every set in ``data_dir``, or only ``files`` when given."""
+    paths = files if files else sorted(data_dir.glob("*.jsonl"))
+    return [row for path in paths for row in load_file(path)]
 
 
 def slots(f: dict[str, Any]) -> set[tuple[str, Any]]:
@@ -101,8 +113,9 @@ def reload_per_line(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--errors", action="store_true", help="list the utterances whose frame differs")
+    ap.add_argument("--file", type=Path, action="append", help="score only this .jsonl (repeatable)")
     args = ap.parse_args(argv)
-    rows = load()
+    rows = load(files=args.file)
     t0 = time.perf_counter()
     frames = list(parse_batch((r["text"], r["scene"]) for r in rows))
     batch_s = time.perf_counter() - t0

@@ -27,6 +27,7 @@ FILLERS = phrases(
     "try to", "quickly", "if you can", "if you could",
     "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "ok so",
     "okay so", "right away", "real quick", "mate", "buddy", "now then", "i think", "i guess", "again",
+    "oops", "whoops", "sorry", "thx", "ty", "yo", "ok now", "okay now",
 )
 
 #: Opening words that answer a Confirm with yes. "right" only counts when alone or first.
@@ -37,7 +38,7 @@ CONFIRM = phrases(
     "you got it", "spot on", "that is good", "that is perfect", "bingo", "true", "of course", "certainly",
 )
 #: Weak yes-words: a confirmation only when nothing else is said ("ok, put it in the box" teaches).
-WEAK_CONFIRM = phrases("ok", "okay", "sure", "fine", "good", "great", "perfect", "nice", "cool", "alright",
+WEAK_CONFIRM = phrases("ok", "okay", "k", "kk", "okey", "okie", "sure", "fine", "good", "great", "perfect", "nice", "cool", "alright",
                        "all right", "looks good", "sounds good", "good job", "well done", "that works")
 
 #: Opening words (or whole answers) that reject the candidate shown.
@@ -46,7 +47,14 @@ REJECT = phrases(
     "incorrect", "that is wrong", "that is not it", "that is not right", "that is not the one",
     "not the right one", "negative", "no way", "not quite", "the other one", "other one", "that is incorrect",
     "not it", "no no", "wrong object", "wrong one", "that is the wrong one", "not correct",
+    "that is not what i meant", "that is not the right one", "not that thing", "not the one i meant",
 )
+
+def combinations(leads: str, tails: str) -> tuple[str, ...]:
+    """Every lead followed by every tail ('|'-separated; an empty tail is the lead alone): people
+    combine a command word with a time or a target freely ("hold on a sec", "undo the last step")."""
+    return tuple(f"{a} {b}".strip() for a in leads.split("|") for b in tails.split("|"))
+
 
 #: Whole-utterance commands: intent -> phrases. A phrase counts when it covers the utterance
 #: (up to fillers) or leads it with nothing teachable after it.
@@ -54,13 +62,19 @@ COMMANDS: dict[str, tuple[Phrase, ...]] = {
     "stop": phrases(
         "stop", "halt", "freeze", "abort", "pause", "hold on", "wait", "stop it", "stop now", "stop moving",
         "emergency stop", "do not move", "stay", "stop stop", "cancel", "hold it right there", "whoa",
-        "stop right there", "stop the robot", "stop the task",
+        "stop right there", "stop the robot", "stop the task", "stop that", "stop everything", "not so fast",
+        *combinations("wait|hold on|hang on|stop|just wait|please wait|wait up",
+                      "|a second|a sec|a minute|a moment|a bit|one second|one moment|for a second|for a moment"),
+        "one moment", "one second", "just a second", "just a moment", "just a sec", "hang on",
     ),
     "reset": phrases(
         "reset", "start over", "start again", "restart", "begin again", "from scratch", "start from scratch",
         "forget everything", "clear everything", "clear all", "new task", "start from the beginning",
         "let us start over", "reset everything", "reset the task", "wipe everything", "forget it all",
-        "start a new task", "from the top", "do over", "begin anew", "reset all",
+        "start a new task", "do over", "begin anew", "reset all", "clear", "clear it all", "forget all that",
+        "forget all of that", "wipe it", "start fresh", "let us start again", "let us begin again",
+        "let us start from scratch", "let us reset", "let us start over again", "start all over",
+        "start all over again", "from the beginning", "back to the start", "new start",
     ),
     "undo": phrases(
         "undo", "undo that", "forget that", "scratch that", "take that back", "go back", "never mind",
@@ -68,6 +82,11 @@ COMMANDS: dict[str, tuple[Phrase, ...]] = {
         "undo the last step", "forget the last", "forget the last one", "forget what i just said",
         "that was a mistake", "forget it", "back", "step back", "one step back", "ignore that", "disregard that",
         "strike that", "not what i meant", "undo it", "delete the last",
+        *combinations("undo|remove|delete|forget|cancel|revert|take back",
+                      "the last|the last one|the last step|the last thing|the last parameter|my last|"
+                      "the previous one|the previous step|that last step|that last one|the last change|"
+                      "your last|my last one|what i just said|the last instruction|the last command"),
+        "go back a step", "step back one", "back one step", "take that last bit back",
     ),
     "status": phrases(
         "status", "what do you know", "what have you learned", "what have you learnt", "what did i teach you",
@@ -76,14 +95,21 @@ COMMANDS: dict[str, tuple[Phrase, ...]] = {
         "what have i told you", "what have i taught you", "what do you know so far", "what else do you need",
         "what is the plan", "what are you doing", "what is your state", "what do you remember",
         "what have you got", "show me what you know", "what is still missing", "recap", "progress",
-        "what did you learn", "what do you need from me",
+        "what did you learn", "what do you need from me", "what did i tell you", "what are we doing",
+        "what have we done", "where are we at", "what do you have so far", "what is your status",
+        "what else", "anything else", "are we done", "is that everything", "what is set", "what have i set",
+        "what do you still need to know", "what do you need to know", "what now", "what are you missing",
+        "what do you know already", "status report", "show the status", "show status",
     ),
     "help": phrases(
         "help", "help me", "what can i say", "what can you do", "how does this work", "how do i",
         "i need help", "commands", "what should i do", "instructions", "i am lost", "how do i teach you",
         "what do i do", "what can i do", "how does it work", "how do i use this", "show me the commands",
         "what are the options", "options", "i do not understand", "how can i teach you", "explain",
-        "i am confused", "tutorial", "what do i say",
+        "i am confused", "tutorial", "what do i say", "i do not know what to say", "i do not know what to do",
+        "how do i use you", "what commands are there", "what commands do you know", "how does this work",
+        "what can i tell you", "help please", "can you help", "can you help me", "i am stuck",
+        "what are my options", "how do i do this", "i do not get it", "how do you work",
     ),
     "execute": phrases(
         "go", "go ahead", "do it", "start", "run", "run it", "run the task", "execute", "execute it",
@@ -94,9 +120,36 @@ COMMANDS: dict[str, tuple[Phrase, ...]] = {
         "get going", "get to work", "start working", "lets go", "go on", "continue", "do that", "execute now",
         "run the program", "start the program", "pick and place", "do the pick and place", "move it now",
         "please proceed", "begin the task", "do it please", "perform it", "now go", "go do it", "ready go",
-        "let us see it", "try it out", "give it a try", "give it a go", "have a go",
+        "let us see it", "try it out", "give it a try", "give it a go", "have a go", "let us do this",
+        "do this", "let us begin", "let us start", "let us roll", "here we go", "perform the pick and place",
+        "execute the pick and place", "run the pick and place", "start the pick and place", "you can begin",
+        "go now please", "ok go ahead", "start it", "begin now", "show me how you do it", "do your job",
     ),
 }
+
+#: A first word that says the intent whatever follows ("undo the last one", "stop moving the arm").
+LEADING_COMMANDS: dict[str, str] = {
+    "undo": "undo", "revert": "undo", "reset": "reset", "restart": "reset", "abort": "stop", "halt": "stop",
+    "freeze": "stop", "stop": "stop", "execute": "execute", "perform": "execute", "status": "status",
+}
+
+#: Cues of a question about the dialogue itself, when nothing teachable was said.
+HELP_CUES = phrases("help", "how do i", "how does", "how can i", "what can i", "what can you", "what should i",
+                    "what do i", "commands", "instructions", "confused", "lost", "i do not know",
+                    "i do not understand", "no idea", "tutorial", "manual")
+STATUS_CUES = phrases("status", "missing", "progress", "summary", "recap", "what do you know",
+                      "what do you need", "what have you", "what did you", "what have i", "what did i",
+                      "what is left", "what else", "so far", "still need")
+
+#: Verbs whose subject is the Object: "this goes in the drawer", "it belongs on the shelf".
+SUBJECT_VERBS = frozenset("goes belongs belong go fits fit".split())
+#: Harming a thing: negated ("don't crush it") they ask for a soft grip.
+CRUSH_WORDS = frozenset("crush crushing squash squashing squish squishing break breaking damage damaging crack "
+                        "cracking dent denting hurt deform deforming pinch".split())
+#: Degree words: "too hard", "so tight" after a negation ask for less force.
+TOO = frozenset("too so very that overly".split())
+#: Words that intensify a position or size word ("the very left", "the far right", "the most left").
+INTENSIFIERS = frozenset("very far most really extreme".split())
 
 #: Verbs whose noun phrase is the Object (the thing to grasp).
 PICK_VERBS = frozenset(
@@ -216,9 +269,13 @@ POSITION_PHRASES: tuple[tuple[Phrase, str], ...] = tuple(
     (p, kind)
     for kind, texts in {
         "left": ("on the left", "to the left", "at the left", "on my left", "on the left side",
-                 "on the left hand side", "from the left"),
+                 "on the left hand side", "from the left",
+                 *combinations("on the far|to the far|at the far|furthest to the|farthest to the|most to the|"
+                               "on the very|at the very|to the very|the most|furthest|farthest|far", "left")),
         "right": ("on the right", "to the right", "at the right", "on my right", "on the right side",
-                  "on the right hand side", "from the right"),
+                  "on the right hand side", "from the right",
+                  *combinations("on the far|to the far|at the far|furthest to the|farthest to the|most to the|"
+                                "on the very|at the very|to the very|the most|furthest|farthest|far", "right")),
         "robot_left": ("on your left", "to your left", "at your left"),
         "robot_right": ("on your right", "to your right", "at your right"),
         "middle": ("in the middle", "in the center", "in the centre", "at the center", "at the centre",
@@ -302,4 +359,49 @@ FUNCTION_WORDS = frozenset(
     "my your me us our its their them some any all each every one other another more less very too also "
     "can could would will should may might must shall let lets want need like please just now then again "
     "have has had get got make made see look see show tell say said know think go going gone come".split()
+)
+
+#: Everyday English the grammar does not need but must not "repair" into a scene word or a
+#: command ("apply" is not "apple", "a bit" is not "a bin", "can" in "can I" is no can):
+#: a typo is a non-word, so a real word is left as it is, and counts as English, not noise.
+ENGLISH = frozenset(
+    """
+    about above across act add after again against ago ahead air all almost alone along already also always
+    amount angle answer anything apply area arm around ask attach away back bad bag bar base be bear beat
+    because bed been before began begin behind being bell belt below bend best better between big bit bite
+    blank blow board boat body bold bone book boot born both bottle bottom bought bound bow bowl brain brand
+    bread brick bring brown build built bump bunch burn busy buy cable call came camera card care carry case
+    cast cat catch cause cell chain chair change check child chip city class clean clear click climb clip
+    close cloth coat code coin cold colour color come common cook cool copy core corner cost could count
+    cover crash cross cry cut dark date day dead deal dear deep desk dial die dirt dish dog done door dot
+    double down draw dream dress drink drive dry due dust each ear early earth easy eat edge egg either else
+    empty end enough even ever every exit eye face fact fail fair fall far farm fast fat feel feet fell felt
+    few field fight file fill film find fine finger finish fire fish fit five fix flag flat floor fly fold
+    follow food foot form four free fresh friend full fun game gate gave gear glad glass goal gold gone good
+    got grab grand grass great green ground group grow guess hair half hall hand hang happy hard hat head
+    hear heart heat heavy held hello hill his hit hole home hook hope horse hot hour house huge idea inch
+    iron item job join joke jump junk keep kept key kid kind king knew know lab lady lamp land large last
+    late later law lay lead leaf lean learn least led leg less letter level lid life light like line link
+    list little live load lock long look loop lose lost lot loud love low luck machine made main make man
+    many map mark mat matter may mean meat meet men mess met middle might mile milk mind mine minute miss
+    mix mode moment money month moon more morning most mother motor mouse mouth move much must name near
+    neat neck need net never new news next nice night nine none noon nor normal nose note nothing notice
+    number off office often oil old once only open order other out oven over own page pain paint pair pale
+    pan paper park part party pass past path pay peace pen people per pet phone photo pick piece pile pin
+    pink pipe place plan plant plastic plate play plug pocket point pole pool poor pop port pot pour power
+    press pretty price print pull pump push quick quiet quite race rain ran rare rat rather reach read ready
+    real red rest rice rich ride ring rise road rock roll roof room root rope rose round row rub rule run
+    safe said sail salt same sand save saw say scale school sea seat second seem seen self sell send sense
+    set seven shake shall shape share sharp sheet shell ship shoe shop short shot should show shut sick side
+    sign silk sing sink sir sit six size skin sky sleep slip slow small smell smile snow soap sock soft soil
+    sold sole some son song soon sort sound soup space speak speed spell spend spin spot spring square stand
+    star start state stay steel step stick still stone stood stop store storm story street string strong
+    such suit sun sure table tail take talk tall tank tap task taste tea team tell ten tend term test text
+    than thank their then thick thin thing think those though three through throw tie till time tin tiny
+    tip tire today toe told tone too took tool top total touch tour town toy track trade train trap tree
+    trip truck true try tube turn twice type under unit until upon use used user very view voice wait walk
+    wall war warm wash watch water wave way wear weather week weight well went were west wet wheel when while
+    white whole wide wife wild win wind window wine wing wire wise wish wood word wore work world worry
+    worse write wrong yard year yet young zone apple ball box can cup cube mug bin tray
+    """.split()
 )

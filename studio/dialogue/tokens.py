@@ -29,6 +29,13 @@ _BARE_CONTRACTIONS = {
     "wheres": ("where", "is"), "heres": ("here", "is"), "theres": ("there", "is"), "youre": ("you", "are"),
     "ive": ("i", "have"), "wasnt": ("was", "not"), "arent": ("are", "not"),
 }
+#: Chat shorthand, read as the words it stands for ("can u grab it", "gimme the cup").
+_SHORTHAND = {
+    "u": ("you",), "ur": ("your",), "gimme": ("give", "me"), "lemme": ("let", "me"),
+    "wanna": ("want", "to"), "gonna": ("going", "to"), "gotta": ("have", "to"), "pliz": ("please",),
+    "tho": ("though",), "thru": ("through",), "nxt": ("next",), "abt": ("about",), "w": ("with",),
+}
+_BARE = {**_BARE_CONTRACTIONS, **_SHORTHAND}
 _NEGATED = {"can't": ("can", "not"), "won't": ("will", "not"), "shan't": ("shall", "not")}
 
 
@@ -48,7 +55,7 @@ def tokenize(text: str) -> list[str]:
 def _expand(token: str) -> tuple[str, ...]:
     """'that's' -> ('that', 'is'); "don't" -> ('do', 'not'); "robot's" -> ('robot',)."""
     if "'" not in token:
-        return _BARE_CONTRACTIONS.get(token, (token,))
+        return _BARE.get(token, (token,))
     if token in _NEGATED:
         return _NEGATED[token]
     base, suffix = token.split("'", 1)

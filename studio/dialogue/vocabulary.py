@@ -89,13 +89,17 @@ class Vocabulary:
                 return n, fits
         return None
 
+    def english(self, word: str) -> bool:
+        """A word of this scene, of the grammar or of everyday English: never "repaired"."""
+        return word in self.known or word in lx.ENGLISH
+
     def is_noun(self, word: str) -> bool:
         return (word,) in self.nouns
 
     def repair(self, tokens: list[str]) -> list[str]:
         """Tokens with typos repaired, or unchanged when the text does not look like English."""
         words = [t for t in tokens if t[:1].isalpha()]
-        unknown = [t for t in words if t not in self.known]
+        unknown = [t for t in words if not self.english(t)]
         if not unknown or (len(words) > 2 and len(unknown) * 2 > len(words)):
             return tokens
         return [self.correct(t) if t in unknown else t for t in tokens]
@@ -103,7 +107,7 @@ class Vocabulary:
     def foreign(self, tokens: list[str]) -> bool:
         """Mostly words no English command or this scene uses: another language, or noise."""
         words = [t for t in tokens if t[:1].isalpha()]
-        unknown = sum(1 for t in words if t not in self.known)
+        unknown = sum(1 for t in words if not self.english(t))
         return len(words) >= 3 and unknown * 2 > len(words)
 
     def correct(self, token: str) -> str:
