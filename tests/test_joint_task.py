@@ -183,3 +183,19 @@ def test_cli_unwritable_json_is_exit_2(tmp_path, capsys) -> None:
                                  "--json", str(tmp_path)])
     assert cli.run(args) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+def test_heading_does_not_spin_once_on_the_goal() -> None:
+    """On the goal atan2 of a zero vector is noise: the heading must settle, not chase it."""
+    task = JointTask.interactive(seed=4)
+    _drag(task, task.state().object, hold=0.4)  # the person takes it: the robot heads home
+    _until(task, lambda s: s.robot == pytest.approx(task.state().robot_goal, abs=1e-6), 20.0)
+    goal, headings = task.state().robot_goal, []
+    for _ in range(int(3 * FPS)):
+        task.step(1.0 / FPS)
+        s = task.state()
+        if s.robot_goal != goal:  # the next cycle began: it may turn again
+            break
+        headings.append(s.robot_heading)
+    assert len(headings) > 5
+    assert np.ptp(np.unwrap(headings)) < 0.2

@@ -28,6 +28,8 @@ from .agent import ActorParams, RobotDefaults, browser_person
 
 ROBOT, COACTOR = 0, 1
 NOBODY = -1
+#: Closer than this (metres) an actor is on its goal: no heading to steer towards.
+AT_GOAL = 1e-3
 
 
 class Phase(IntEnum):
@@ -298,7 +300,9 @@ class JointTask:
         a = self.actors
         delta = self.goal - self.pos
         d = np.hypot(delta[..., 0], delta[..., 1])
-        theta = np.arctan2(delta[..., 1], delta[..., 0])
+        # On the goal the direction to it is undefined (atan2 of noise): steer nowhere then,
+        # else the heading chases a spinning target forever.
+        theta = np.where(d > AT_GOAL, np.arctan2(delta[..., 1], delta[..., 0]), self.phi)
         acc = dyn.heading_accel(self.phi, self.dphi, theta, d, a.damping, a.stiffness,
                                 a.decay, a.c2)
         self.dphi = self.dphi + dt * acc + a.heading_noise * np.sqrt(dt) * xi
@@ -309,6 +313,7 @@ class JointTask:
         stride = np.minimum(self.v * dt, d)  # never step past the goal
         heading = np.stack([np.cos(self.phi), np.sin(self.phi)], axis=-1)
         pos = self.pos + stride[..., None] * heading
+        pos = np.where((d <= AT_GOAL)[..., None], self.goal, pos)  # on the goal: stay on it
         if a.external.any():
             pos = self._apply_external(pos, dt)
         self.pos = pos

@@ -29,7 +29,7 @@ from studio.remote.protocol import (
     result_from,
     state_from,
 )
-from studio.robot import RobotUnavailable, Command, CommandResult, RobotState
+from studio.robot import Command, CommandResult, RobotState, RobotUnavailable
 
 log = logging.getLogger("studio.remote")
 
