@@ -24,6 +24,7 @@ from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader
 from studio.dialogue.slots import (
     take_approach,
     take_measures,
+    take_negated_force,
     take_pose_label,
     take_release_and_softness,
 )
@@ -114,8 +115,10 @@ class LanguageModel:
         words = tuple(t for t in core if t not in _PUNCT)
         if not label:
             covered = self._covering(tuple(t for t in tokens if t not in _PUNCT)) or self._covering(words)
+            covered = covered or (lx.LEADING_COMMANDS.get(words[0]) if words else None)
             if covered:
                 return Understanding(covered, text=text)
+        kept_soft, core = take_negated_force(core)
         polarity, rest = _polarity(core)
         if polarity and self._covering(tuple(t for t in rest if t not in _PUNCT)) == "stop":
             return Understanding("stop", text=text)
@@ -124,7 +127,7 @@ class LanguageModel:
         force, lift, rest = take_measures(rest)
         has_place = any(match_at(rest, i, lx.DEST_PREPS) or match_at(rest, i, lx.PLACE_DEIXIS) for i in range(len(rest)))
         release, soft_force, rest = take_release_and_softness(rest, has_place)
-        force = force if force is not None else soft_force
+        force = next((f for f in (force, kept_soft, soft_force) if f is not None), None)
         roles = self.roles.roles(rest, confirming=polarity == "confirm")
         obj = self._reference(roles.object, "object", positions)
         if obj is not None and not roles.verbs and roles.object is not None and roles.object.unknown_head:
@@ -134,7 +137,7 @@ class LanguageModel:
         slots = (obj, dest, release, force, lift, approach, label)
         intent = polarity or ("reject" if roles.other and obj is None else None)
         if intent is None and words and words[0] in _QUESTION_WORDS and not roles.verbs:
-            intent = self._leading_command(words) or "unknown"  # "where is the duck?" asks, it does not teach
+            intent = self._leading_command(words) or _about_dialogue(words)  # "where is the duck?" only asks
             obj = dest = None
         if intent is None:
             if any(s is not None for s in slots) or roles.verbs:
@@ -142,7 +145,7 @@ class LanguageModel:
             elif execute:
                 intent = "execute"
             else:
-                intent = self._leading_command(words) or "unknown"
+                intent = self._leading_command(words) or _about_dialogue(words)
         return Understanding(intent, obj, dest, release, force, lift, approach, label, text, rejected,
                              execute and intent != "execute")
 
@@ -260,6 +263,15 @@ def _polarity(core: list[str]) -> tuple[str | None, list[str]]:
     if found:
         return None, after(found)
     return None, core
+
+
+def _about_dialogue(words: Sequence[str]) -> str:
+    """A question about the dialogue itself, by its cues anywhere ("so what do you still need?",
+    "I really don't know how this works"): status or help; anything else is not understood."""
+    for intent, cues in (("help", lx.HELP_CUES), ("status", lx.STATUS_CUES)):
+        if any(match_at(words, i, cues) for i in range(len(words))):
+            return intent
+    return "unknown"
 
 
 def _handover_requests(tokens: list[str]) -> list[str]:

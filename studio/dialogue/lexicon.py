@@ -142,7 +142,7 @@ STATUS_CUES = phrases("status", "missing", "progress", "summary", "recap", "what
                       "what is left", "what else", "so far", "still need")
 
 #: Verbs whose subject is the Object: "this goes in the drawer", "it belongs on the shelf".
-SUBJECT_VERBS = frozenset("goes belongs belong go fits fit".split())
+SUBJECT_VERBS = frozenset("goes belongs belong fits".split())
 #: Harming a thing: negated ("don't crush it") they ask for a soft grip.
 CRUSH_WORDS = frozenset("crush crushing squash squashing squish squishing break breaking damage damaging crack "
                         "cracking dent denting hurt deform deforming pinch".split())

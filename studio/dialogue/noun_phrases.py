@@ -54,6 +54,7 @@ class Roles:
     rejected_role: str = "object"
     verbs: list[str] = field(default_factory=list)
     other: bool = False  # "the other cube": a correction
+    subject_verb: bool = False  # "this goes in the drawer": the phrase before the verb is the Object
 
 
 class NounPhraseReader:
@@ -78,6 +79,7 @@ class NounPhraseReader:
         other = False
         nouns: dict[str, float] | None = None
         generic = False
+        unknown_mods = 0
         while j < len(tokens):
             w = tokens[j]
             noun = self.vocabulary.noun_at(tokens, j)
@@ -98,6 +100,8 @@ class NounPhraseReader:
                 extreme = lx.EXTREMES[w]
             elif w in ("other", "another"):
                 other = True
+            elif self._skippable(tokens, j, unknown_mods):
+                unknown_mods += 1
             elif w in lx.GENERIC_HEADS:
                 generic = True
                 j += 1
@@ -105,6 +109,10 @@ class NounPhraseReader:
             else:
                 break
             j += 1
+        if nouns is None:
+            partitive = self._partitive(tokens, j)
+            if partitive is not None:
+                nouns, j = partitive
         said_mods = any(mods.values()) or extreme or ordinal or other
         unknown_head = (nouns is None and not generic and j < len(tokens) and tokens[j].isalpha()
                         and tokens[j] not in self.vocabulary.known and bool(said_mods or det))
@@ -146,6 +154,26 @@ class NounPhraseReader:
             said[kind] += (w,)
             k += 1
         return (said, k) if k > start else None
+
+    def _skippable(self, tokens: Sequence[str], j: int, skipped: int) -> bool:
+        """A word the grammar does not know before the rest of a noun phrase ("the claw hammer",
+        "the kitchen counter", "the very left one"): a modifier that does not change which twin."""
+        w = tokens[j]
+        if w in lx.INTENSIFIERS:
+            return j + 1 < len(tokens) and (tokens[j + 1] in lx.EXTREMES or tokens[j + 1] in lx.SIZES)
+        unknown = w.isalpha() and w not in self.vocabulary.known
+        return unknown and skipped < 2 and self.vocabulary.noun_at(tokens, j + 1) is not None
+
+    def _partitive(self, tokens: Sequence[str], j: int) -> tuple[dict[str, float], int] | None:
+        """'the bigger of the two sponges', 'one of the nuts': the noun said after "of"."""
+        if j >= len(tokens) or tokens[j] != "of":
+            return None
+        k = j + 1
+        while k < len(tokens) and (tokens[k] in lx.DETERMINERS or tokens[k] in lx.NUMBER_WORDS
+                                   or tokens[k][:1].isdigit() or tokens[k] in ("all", "both")):
+            k += 1
+        noun = self.vocabulary.noun_at(tokens, k) if k < len(tokens) else None
+        return (noun[1], k + noun[0]) if noun else None
 
     def _is_modifier(self, w: str) -> bool:
         return w in self.vocabulary.colour_vocabulary or w in lx.SIZES or w in lx.SHAPES
@@ -211,7 +239,7 @@ class RoleReader:
         self.guess_role = guess_role
 
     def roles(self, tokens: Sequence[str], confirming: bool = False) -> Roles:
-        r = Roles()
+        r = Roles(subject_verb=any(t in lx.SUBJECT_VERBS for t in tokens))
         expect: str | None = None
         negate = False
         handover = False
@@ -314,7 +342,7 @@ class RoleReader:
             if expect == "destination":
                 if r.destination is None and r.person is None:
                     r.destination = phrase
-            elif r.object is None and (r.verbs or not (confirming or phrase.pronoun)):
+            elif r.object is None and (r.verbs or r.subject_verb or not (confirming or phrase.pronoun)):
                 r.object = phrase
             return
         role = expect if expect in ("object", "destination") else self.guess_role(phrase)

@@ -114,6 +114,28 @@ def _after_force_word(tokens: Sequence[str], i: int) -> bool:
     return bool(back) and back[-1] in lx.FORCE_WORDS
 
 
+def take_negated_force(tokens: list[str]) -> tuple[float | None, list[str]]:
+    """A soft grip said as what not to do: "don't crush it", "not too hard", "without squashing it".
+
+    Read before the yes/no and the adverbs, so that "not too hard" is neither a rejection nor a
+    firm grip. A negated harming verb becomes "hold" (its object stays the Object); a negated
+    "too hard" just goes.
+    """
+    for i, t in enumerate(tokens):
+        if t not in lx.NEGATIONS and t != "without":
+            continue
+        start = i - 1 if i > 0 and tokens[i - 1] in ("do", "does", "please") else i
+        for k in range(i + 1, min(i + 5, len(tokens))):
+            w = tokens[k]
+            if w in lx.CLAUSE_BREAKS:
+                break
+            if w in lx.CRUSH_WORDS:
+                return lx.GENTLE_FORCE, tokens[:start] + ["hold"] + tokens[k + 1 :]
+            if w in lx.TOO and k + 1 < len(tokens) and (tokens[k + 1] in lx.FIRM or tokens[k + 1] == "much"):
+                return lx.GENTLE_FORCE, tokens[:start] + tokens[i + 1 : k] + tokens[k + 2 :]
+    return None, tokens
+
+
 def take_release_and_softness(tokens: list[str], has_destination_prep: bool) -> tuple[str | None, float | None, list[str]]:
     """Release ('drop' / 'place') and a Force said as an adverb ('gently', 'firmly').
 

@@ -158,5 +158,6 @@ def _lexicon_all_words() -> frozenset[str]:
     ]
     words = set(chain.from_iterable(chain.from_iterable(groups)))
     words |= set(lx.NUMBER_WORDS) | lx.DETERMINERS | lx.OBJECT_PRONOUNS | lx.PARTICLES | lx.NEGATIONS
+    words |= lx.SUBJECT_VERBS | lx.CRUSH_WORDS | lx.TOO | lx.INTENSIFIERS | set(lx.LEADING_COMMANDS)
     words |= _lexicon_content_words()
     return frozenset(words)
