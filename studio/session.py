@@ -129,6 +129,8 @@ class Session:
         self._after_drop = False
         self._choices: tuple[Any, ...] = ()
         self._offline = False
+        #: the modality each parameter of the input being handled came by (for provenance)
+        self._pending_prov: dict[Param, Modality] = {}
         self.prompt = replies.request("object")
 
     # ===== inputs ==================================================================
@@ -425,7 +427,7 @@ class Session:
     def _params_from(self, u: Understanding, gesture: _Gesture | None, modality: Modality) -> dict[Param, Any]:
         """Language slots, fused with pointing, as task-model parameters; provenance noted."""
         params: dict[Param, Any] = {}
-        self._pending_prov: dict[Param, Modality] = {}
+        self._pending_prov = {}
         pointed = list(gesture.result.candidates) if gesture else []
         obj_ids = self._ground(u.object, pointed, graspable=True)
         if obj_ids:
@@ -456,17 +458,18 @@ class Session:
         return params
 
     def _ground(self, ref: Reference | None, pointed: list[tuple[str, float]], graspable: bool) -> tuple[str, ...]:
-        if ref is None:
-            return ()
-        if ref.deictic and not pointed:
+        """Ranked twin ids for a reference: words fused with pointing, filtered by role.
+
+        One id when the words are unambiguous; several (for Confirm, best first) when
+        they are ambiguous; none when a deictic word has no gesture to fuse with.
+        """
+        if ref is None or (ref.deictic and not pointed):
             return ()
         ids = combine(ref, pointed, self.language) if pointed else ref.candidates
-        keep = [i for i in ids if self.scene.has(i) and self.scene.twin(i).graspable == graspable]
-        if ref.deictic and not keep:
-            return ()
-        if not ref.ambiguous and keep and not ref.deictic:
-            return (keep[0],) if len(ref.candidates) == 1 or not ref.ambiguous else tuple(keep)
-        return tuple(keep)
+        keep = tuple(i for i in ids if self.scene.has(i) and self.scene.twin(i).graspable == graspable)
+        if keep and not ref.ambiguous and not ref.deictic:
+            return keep[:1]
+        return keep
 
     def _destination_from(self, ref: Reference | None, gesture: _Gesture | None, pointed: list[tuple[str, float]]) -> Any:
         if ref is None:
@@ -529,11 +532,8 @@ class Session:
         before = self.state
         self.state, effects = model.answer(self.state, yes, extra or None)
         if yes:
-            self._pending_prov = getattr(self, "_pending_prov", {})
-            self._pending_prov[c.param] = Modality.CONFIRMATION if c.param not in self._pending_prov else self._pending_prov[c.param]
+            self._pending_prov.setdefault(c.param, Modality.CONFIRMATION)
         self._note_provenance(before, {c.param: c.value, **(extra or {})}, modality)
-        if yes:
-            self._say(f"Okay, {replies.describe(self.scene, c.value)}.") if not effects else None
         self._react(effects, prefix=("Okay. " if yes else "Not that one. "))
 
     def _react(self, effects: tuple[Any, ...], prefix: str = "") -> None:
@@ -557,7 +557,7 @@ class Session:
             self._say(prefix + self._next_question())
 
     def _note_provenance(self, before: model.TaskState, params: Mapping[Param, Any], modality: Modality) -> None:
-        pending = getattr(self, "_pending_prov", {})
+        pending = self._pending_prov
         for p in params:
             if p in self.state.memory and (p not in before.memory or before.memory[p] != self.state.memory[p]):
                 self.provenance[p] = Provenance.now(pending.get(p, modality), self.clock)
@@ -627,7 +627,7 @@ class Session:
             self._say(f"Oops, I dropped {replies.describe(self.scene, out.object)}.")
             self._react(effects)
         else:
-            self.state = model.undo_execution(self.state) if hasattr(model, "undo_execution") else _back_to_teach(self.state)
+            self.state = _back_to_teach(self.state)
             self._say(f"I couldn't do it: {out.message}.")
         self._changed()
 
