@@ -35,7 +35,7 @@ from studio.robot import Command, Robot, RobotState, RobotUnavailable
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Approach, Param, Ready, Refused, Request, TransitionError
-from studio.task.plan import Destination, Execution, Outcome, PickPlace
+from studio.task.plan import Destination, Execution, Outcome, PickPlace, spot_beside
 from studio.task.taskfile import (
     Modality,
     Provenance,
@@ -489,7 +489,21 @@ class Session:
         ids = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).is_destination]
         if not ids:
             return None
+        beside = getattr(ref, "beside", None)
+        if beside and self.scene.has(beside[1]) and self.scene.twin(ids[0]).surface:
+            return self._spot_beside(ids[0], beside[1])
         return model.Candidates(tuple(ids)) if ref.ambiguous and len(ids) > 1 else ids[0]
+
+    def _spot_beside(self, surface_id: str, landmark_id: str) -> Any:
+        """'next to the mug': a point on the surface beside the landmark, for the object being taught."""
+        obj_id = self.state.memory.get(Param.O)
+        if not isinstance(obj_id, str) and self.state.candidate is not None and self.state.candidate.param is Param.O:
+            obj_id = self.state.candidate.value
+        obj = self.scene.twin(obj_id) if isinstance(obj_id, str) and self.scene.has(obj_id) else self.scene.graspable[0]
+        x, y = spot_beside(self.robot, self.scene, self.scene.twin(landmark_id), obj)  # type: ignore[arg-type]
+        surface = self._twin_now(surface_id)
+        top = surface.position[2] + self.scene.twin(surface_id).size[2] / 2
+        return SurfacePoint.from_world(self.scene.twin(surface_id), (x, y, top))
 
     def _current_pose_as(self, label: str) -> dict[Param, Any]:
         """'This is the pregrasp': the arm's current TCP pose, relative to the object."""

@@ -31,7 +31,7 @@ def describe(scene: Scene, value: Any) -> str:
     t = scene.twin(twin_id)
     same_name = [o for o in scene.twins if o.name == t.name]
     colour = f"{t.color} " if t.color and len(same_name) > 1 else ""
-    where = " (that spot)" if getattr(value, "point", None) is not None else ""
+    where = ", at the spot I am showing" if getattr(value, "point", None) is not None else ""
     return f"the {colour}{t.name}{where}"
 
 

@@ -167,6 +167,27 @@ def free_spot(robot: Robot, scene: Scene, surface: Twin, obj: Twin) -> tuple[flo
     return best
 
 
+def spot_beside(robot: Robot, scene: Scene, landmark: Twin, obj: Twin) -> tuple[float, float]:
+    """A point next to ``landmark`` ("next to the mug"): the clear, reachable side nearest the robot."""
+    lp = robot.object_pose(landmark.id).position
+    gap = max(landmark.size[:2]) / 2 + max(obj.size[:2]) / 2 + 0.04
+    others = [(robot.object_pose(t.id).position, max(t.size[:2]) / 2) for t in scene.twins
+              if not t.surface and t.id not in (obj.id, landmark.id)]  # fmt: skip
+    bx, by, _ = scene.robot_base.position
+    best, best_score = None, -1e9
+    for k in range(12):
+        a = 2 * math.pi * k / 12
+        x, y = lp[0] + gap * math.cos(a), lp[1] + gap * math.sin(a)
+        r = math.hypot(x - bx, y - by)
+        if not 0.4 <= r <= 1.0:
+            continue
+        clear = min((math.hypot(x - o[0], y - o[1]) - rad for o, rad in others), default=1.0)
+        score = min(clear, 0.15) - 0.1 * abs(r - 0.7)
+        if clear > max(obj.size[:2]) / 2 + 0.01 and score > best_score:
+            best, best_score = (float(x), float(y)), score
+    return best if best is not None else (float(lp[0]), float(lp[1]))
+
+
 def _yaw_only(wxyz: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
     """Keep only the heading of an object's orientation (its frame stays z up)."""
     w, x, y, z = wxyz
