@@ -15,7 +15,7 @@ approach, Release -> noun phrases and their roles -> grounding.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import chain
 
 from studio.dialogue import lexicon as lx
@@ -112,6 +112,10 @@ class LanguageModel:
     def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
         label, tokens = take_pose_label(tokens)
         core = _handover_requests(remove_phrases(tokens, lx.FILLERS, self._keep))
+        split = None if label else _correction_split(core)
+        if split is not None:
+            first, second = split
+            return _corrected(self._understand(first, text, positions), self._understand(second, text, positions))
         words = tuple(t for t in core if t not in _PUNCT)
         if not label:
             covered = self._covering(tuple(t for t in tokens if t not in _PUNCT)) or self._covering(words)
@@ -263,6 +267,36 @@ def _polarity(core: list[str]) -> tuple[str | None, list[str]]:
     if found:
         return None, after(found)
     return None, core
+
+
+def _correction_split(core: list[str]) -> tuple[list[str], list[str]] | None:
+    """'put it in the box, no wait, in the tray': what was said before and the correction after.
+
+    A correction mark counts after a comma or full stop; "I mean", "or rather" count anywhere
+    after the first word. An utterance that *starts* with "no" is a rejection, not this.
+    """
+    for k in range(1, len(core)):
+        after_pause = core[k - 1] in _PUNCT
+        mark = match_at(core, k, lx.SELF_CORRECTIONS) or (match_at(core, k, lx.REJECT) if after_pause else None)
+        if mark and any(t not in _PUNCT for t in core[:k]):
+            return core[:k], core[k + len(mark) :]
+    return None
+
+
+def _corrected(before: Understanding, correction: Understanding) -> Understanding:
+    """The first understanding with what the correction says instead; "it" keeps the named object."""
+    if correction.intent not in ("teach", "reject"):
+        return before
+    obj = correction.object if correction.object is not None and not correction.object.anaphoric else None
+    changes = {
+        "object": obj, "destination": correction.destination, "release": correction.release,
+        "force": correction.force, "lift": correction.lift, "approach": correction.approach,
+    }
+    kept = {k: v for k, v in changes.items() if v is not None}
+    if not kept:
+        return before
+    intent = before.intent if before.intent in ("teach", "reject") else correction.intent
+    return replace(before, intent=intent, **kept)  # type: ignore[arg-type]
 
 
 def _about_dialogue(words: Sequence[str]) -> str:

@@ -27,7 +27,7 @@ FILLERS = phrases(
     "try to", "quickly", "if you can", "if you could",
     "if possible", "you should", "you can", "you could", "i want to", "lets", "let us", "ok so",
     "okay so", "right away", "real quick", "mate", "buddy", "now then", "i think", "i guess", "again",
-    "oops", "whoops", "sorry", "thx", "ty", "yo", "ok now", "okay now",
+    "oops", "whoops", "thx", "ty", "yo", "ok now", "okay now", "how about", "what about", "let us try",
 )
 
 #: Opening words that answer a Confirm with yes. "right" only counts when alone or first.
@@ -55,6 +55,10 @@ def combinations(leads: str, tails: str) -> tuple[str, ...]:
     combine a command word with a time or a target freely ("hold on a sec", "undo the last step")."""
     return tuple(f"{a} {b}".strip() for a in leads.split("|") for b in tails.split("|"))
 
+
+#: Marks of a correction in mid-utterance: "put it in the box, I mean the tray".
+SELF_CORRECTIONS = phrases("sorry", "i mean", "i meant", "or rather", "no wait", "no sorry", "sorry i mean", "make that",
+                           "correction", "scratch that", "i mean to say", "no i mean", "no i meant")
 
 #: Whole-utterance commands: intent -> phrases. A phrase counts when it covers the utterance
 #: (up to fillers) or leads it with nothing teachable after it.

@@ -11,7 +11,7 @@ containers and surfaces Destinations).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from studio.dialogue import lexicon as lx
 from studio.dialogue.grounding import Description
@@ -244,7 +244,8 @@ class RoleReader:
         negate = False
         handover = False
         last_verb: str | None = None
-        places = any(t in lx.PLACE_VERBS or t in _HANDING for t in tokens)
+        places = any(t in lx.PLACE_VERBS or t in _HANDING or t in lx.SUBJECT_VERBS for t in tokens)
+        object_end = -1
         i = 0
         while i < len(tokens):
             t = tokens[i]
@@ -259,6 +260,10 @@ class RoleReader:
                 words = " ".join(deixis)
                 r.rejected, r.rejected_role = Phrase(words, Description(text=words), deictic=True), "destination"
                 negate, i = False, i + len(deixis)
+                continue
+            if deixis and not places and r.object is not None and object_end == i:
+                r.object = replace(r.object, deictic=True)  # "the cube over there": where it is, pointed at
+                i += len(deixis)
                 continue
             if deixis:
                 if last_verb in lx.GIVE_VERBS and deixis[-1] == "here":
@@ -301,6 +306,7 @@ class RoleReader:
                 continue
             phrase, i = found
             self._assign(r, phrase, expect, negate, confirming)
+            object_end = i if r.object is phrase else -1
             expect, negate = None, False
         if r.person is None and r.destination is None and (handover or (last_verb in _HANDING and r.object)):
             r.person = "over" if handover else last_verb
