@@ -58,7 +58,9 @@ class RunningStudio:
 
 
 @contextmanager
-def running_studio(scene: Any | None = None, autosave: Path | None = None) -> Iterator[RunningStudio]:
+def running_studio(
+    scene: Any | None = None, autosave: Path | None = None
+) -> Iterator[RunningStudio]:
     from studio.scene import load_scene
     from studio.session import Session
     from studio.ui.app import StudioApp
@@ -92,8 +94,12 @@ def chromiums(count: int) -> Iterator[list[Any]]:
     with sync_playwright() as pw:
         contexts = [
             pw.chromium.launch_persistent_context(
-                profile, executable_path=str(exe), headless=False, args=CHROMIUM_FLAGS,
-                viewport=VIEWPORT, accept_downloads=True,
+                profile,
+                executable_path=str(exe),
+                headless=False,
+                args=CHROMIUM_FLAGS,
+                viewport=VIEWPORT,
+                accept_downloads=True,
             )
             for profile in profiles
         ]
@@ -117,9 +123,15 @@ def wait_until(predicate: Callable[[], Any], timeout: float = 20.0, what: str = 
     raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
-def open_studio(context: Any, studio: RunningStudio, known: int = 0) -> tuple[Any, viser.ClientHandle]:
+def open_studio(
+    context: Any, studio: RunningStudio, known: int = 0
+) -> tuple[Any, viser.ClientHandle]:
     """Open the page; return it and the server's handle of its client once its camera arrived."""
-    page = context.pages[0] if context.pages and context.pages[0].url == "about:blank" else context.new_page()
+    page = (
+        context.pages[0]
+        if context.pages and context.pages[0].url == "about:blank"
+        else context.new_page()
+    )
     page.goto(studio.url)
     client = wait_until(lambda: _newest_client(studio.server, known), 60, "the page to connect")
     wait_until(lambda: _has_camera(client), 60, "the page's camera")
@@ -170,7 +182,9 @@ def project(client: viser.ClientHandle, box: dict[str, float], point: Any) -> tu
     if p[2] <= 0:
         raise AssertionError(f"{point} is behind the camera")
     f = (box["height"] / 2.0) / np.tan(cam.fov / 2.0)
-    return box["x"] + box["width"] / 2.0 + f * p[0] / p[2], box["y"] + box["height"] / 2.0 + f * p[1] / p[2]
+    return box["x"] + box["width"] / 2.0 + f * p[0] / p[2], box["y"] + box["height"] / 2.0 + f * p[
+        1
+    ] / p[2]
 
 
 def screenshot(page: Any, name: str) -> Path:

@@ -56,7 +56,11 @@ def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():
         s = studio.session
         command_box(page).fill(SENTENCE)
         page.get_by_role("button", name="Send").click()
-        wait_until(lambda: any(t.who == "user" and "pick this" in t.text for t in s.transcript), 20, "the sentence")
+        wait_until(
+            lambda: any(t.who == "user" and "pick this" in t.text for t in s.transcript),
+            20,
+            "the sentence",
+        )
         click_twin(page, client, s, "red_cube")
         wait_until(lambda: s.dialogue_state == "Confirm", 20, "a Confirm prompt")
         page.get_by_role("button", name="Yes").wait_for(timeout=20_000)
@@ -93,7 +97,10 @@ def test_dragging_the_gizmo_moves_the_arm():
         page.mouse.move(x1, y1, steps=15)
         page.mouse.up()
         moved = wait_until(
-            lambda: np.linalg.norm(np.asarray(s.robot_state().tcp.position) - start) > 0.03 and s.robot_state().tcp,
+            lambda: (
+                np.linalg.norm(np.asarray(s.robot_state().tcp.position) - start) > 0.03
+                and s.robot_state().tcp
+            ),
             20,
             "the arm to follow the gizmo",
         )
@@ -136,6 +143,8 @@ def test_two_browsers_see_the_same_confirm_prompt():
             page.get_by_text(prompt).first.wait_for(timeout=20_000)
         screenshot(page_b, "browser-second-client-confirm")
         page_b.get_by_role("button", name="Yes").click()  # the other browser answers
-        wait_until(lambda: s.confirmations >= 1 and s.dialogue_state != "Confirm", 20, "the answer from B")
+        wait_until(
+            lambda: s.confirmations >= 1 and s.dialogue_state != "Confirm", 20, "the answer from B"
+        )
         for page in (page_a, page_b):
             page.get_by_role("button", name="Yes").wait_for(state="hidden", timeout=20_000)

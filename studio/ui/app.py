@@ -45,7 +45,9 @@ STREAM_HZ = 40.0
 MAX_STEP_S = 0.1
 NOTIFY_SECONDS = 6.0
 #: While only the progress changes (an execution), the panels refresh at most this often.
-PANEL_HZ = 15.0
+PANEL_HZ = 5.0
+#: Twins move only under physics; read all their poses this often, or every tick while one is held.
+TWIN_POLL_HZ = 10.0
 
 
 class InputQueue:
@@ -85,7 +87,7 @@ class Snapshot:
 
     revision: int
     robot: RobotState
-    twins: dict[str, Pose]
+    twins: dict[str, Pose] | None
     highlighted: str | None
     taught: dict[str, Pose] | None = None
     panels: PanelModel | None = None
@@ -146,6 +148,7 @@ class StudioApp:
         self.stats = StreamStats()
         self._published_revision: int | None = None
         self._panels_at = 0.0
+        self._twins_at = 0.0
         self._notified_turns = len(session.transcript)
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
@@ -262,7 +265,8 @@ class StudioApp:
         """Read the session once, under its lock; panels and ghosts only when it changed."""
         s = self.session
         with s.lock:
-            snap = Snapshot(s.revision, s.robot_state(), s.twin_poses(), s.highlighted)
+            robot = s.robot_state()
+            snap = Snapshot(s.revision, robot, self._poll_twins(robot), s.highlighted)
             if self._panels_due(snap.revision, len(s.transcript)):
                 snap.taught = s.taught_poses()
                 snap.panels = panel_model(s)
@@ -273,6 +277,14 @@ class StudioApp:
                     self.autosave.maybe_save(s)
         return snap
 
+    def _poll_twins(self, robot: RobotState) -> dict[str, Pose] | None:
+        """Twin poses when due: reading every one each tick costs more than streaming the arm."""
+        now = time.monotonic()
+        if robot.held is None and now - self._twins_at < 1.0 / TWIN_POLL_HZ:
+            return None
+        self._twins_at = now
+        return self.session.twin_poses()
+
     def _panels_due(self, revision: int, turns: int) -> bool:
         """Changed, and either someone spoke (show it now) or the last refresh is old enough."""
         if revision == self._published_revision:
@@ -282,13 +294,14 @@ class StudioApp:
     def publish(self) -> Snapshot:
         """One streamer tick: push what changed since the last one to every browser."""
         snap = self.snapshot()
-        self._twins = snap.twins
         st = self.stats
         st.ticks += 1
         if self.view.show_robot(snap.robot):
             st.robot_updates += 1
             st.update_times.append(time.monotonic())
-        st.twin_updates += self.view.show_twins(snap.twins)
+        if snap.twins is not None:
+            self._twins = snap.twins
+            st.twin_updates += self.view.show_twins(snap.twins)
         self.gizmo.follow(snap.robot.tcp)
         self.view.highlight(snap.highlighted)
         self.beam.tick()

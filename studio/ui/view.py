@@ -85,8 +85,9 @@ class CellView:
         scene_api.set_up_direction("+z")
         # no environment map: software-rendered browsers draw the first frame seconds sooner
         scene_api.configure_environment_map(None)
-        scene_api.add_light_hemisphere("/lights/sky", intensity=1.2)
-        scene_api.add_light_directional("/lights/sun", intensity=1.6, position=(1.5, 0.5, 3.0))
+        # no shadow maps either: they multiply the cost of every frame in a software renderer,
+        # and while a frame renders the page handles no messages (replies would show late)
+        scene_api.configure_default_lights(enabled=True, cast_shadow=False)
         scene_api.add_grid(
             "/floor", width=6.0, height=6.0, position=(0.5, 0.0, -0.75), cell_size=0.25
         )
