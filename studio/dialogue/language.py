@@ -101,9 +101,10 @@ class LanguageModel:
     def understand(self, text: str, positions: Mapping[str, Sequence[float]] | None = None) -> Understanding:
         """The understanding of one utterance; ``positions`` are the twins' current positions."""
         try:
-            tokens = self.vocabulary.repair(tokenize(text))
-            if self.vocabulary.foreign(tokens):
+            raw = tokenize(text)
+            if self.vocabulary.foreign(raw):  # before repair: "l'orange" is no typo of "orange"
                 return Understanding("unknown", text=text)
+            tokens = self.vocabulary.repair(raw)
             return self._understand(tokens, text if isinstance(text, str) else "", positions)
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):  # never let a turn die
             return Understanding("unknown", text=text if isinstance(text, str) else "")

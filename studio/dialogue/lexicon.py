@@ -409,3 +409,16 @@ ENGLISH = frozenset(
     worse write wrong yard year yet young zone apple ball box can cup cube mug bin tray
     """.split()
 )
+
+#: Frequent words of the languages people around a robot cell may switch to (French, German,
+#: Spanish, Italian, Dutch), that English commands never use: with them, a short utterance is
+#: not English and is not "repaired" into one ("prends l'orange", "hola").
+FOREIGN = frozenset(
+    """
+    le les des du dans sur avec pour une prends mets prenez mettez est sont pas oui merci bonjour salut
+    der die das den dem des und mit bitte nimm nehmen leg lege stell ist nicht ja nein danke hallo auf
+    el los las del con por favor pon coge toma gracias hola dame
+    il di della nella sulla prendi metti grazie ciao per favore sono
+    het een en op neem leg alsjeblieft dank
+    """.split()
+)

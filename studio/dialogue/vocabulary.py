@@ -102,13 +102,16 @@ class Vocabulary:
         unknown = [t for t in words if not self.english(t)]
         if not unknown or (len(words) > 2 and len(unknown) * 2 > len(words)):
             return tokens
-        return [self.correct(t) if t in unknown else t for t in tokens]
+        return [self.correct(t) if t in unknown and t not in lx.FOREIGN else t for t in tokens]
 
     def foreign(self, tokens: list[str]) -> bool:
         """Mostly words no English command or this scene uses: another language, or noise."""
         words = [t for t in tokens if t[:1].isalpha()]
         unknown = sum(1 for t in words if not self.english(t))
-        return len(words) >= 3 and unknown * 2 > len(words)
+        marked = any(t in lx.FOREIGN and not self.english(t) for t in words)
+        # three unknown words of five are another language; with a word of one ("hola",
+        # "prends l'orange") so is a short utterance, while "apple bitte" is still English
+        return (len(words) >= 3 or marked) and unknown * 2 > len(words)
 
     def correct(self, token: str) -> str:
         """The nearest known word within a small edit distance, else the token itself."""
