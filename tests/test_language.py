@@ -227,3 +227,85 @@ def test_studio_parse_cli(tmp_path) -> None:  # noqa: ANN001
     bad = subprocess.run([sys.executable, "-m", "studio.cli", "parse", "hi", "--scene", str(tmp_path / "no.json")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "no such scene file" in bad.stderr
+
+
+@pytest.fixture(scope="module")
+def office() -> LanguageModel:
+    return LanguageModel(load_scene(SCENES_DIR / "office.json"))
+
+
+@pytest.mark.parametrize(
+    ("text", "obj", "force"),
+    [("apply 10 newtons", None, 10.0), ("can u grab the duck", "yellow_duck", None),
+     ("don't crush the ball", "red_ball", 8.0), ("not too hard", None, 8.0), ("don't squeeze too hard", None, 8.0),
+     ("without squashing the mug", "mug", 8.0), ("gimme the duck", "yellow_duck", None)],
+)
+def test_real_words_and_shorthand_are_not_repaired(bench: LanguageModel, text: str, obj: str | None,
+                                                   force: float | None) -> None:
+    """'apply' is not 'apple', 'can' in 'can u' is no can; a negated harm asks for a soft grip."""
+    u = bench.understand(text)
+    assert u.intent == "teach" and best(u.object) == obj and u.force == force, text
+
+
+def test_a_bit_is_not_a_bin(bench: LanguageModel) -> None:
+    assert bench.understand("lift it a bit").destination is None
+
+
+@pytest.mark.parametrize(
+    ("text", "intent"),
+    [("undo the last one", "undo"), ("undo that last step", "undo"), ("oops, undo that", "undo"),
+     ("remove the last parameter", "undo"), ("let's start again", "reset"), ("clear", "reset"),
+     ("hold on a second", "stop"), ("wait a moment", "stop"), ("let's do this", "execute"),
+     ("perform the pick and place", "execute"), ("i don't know what to say", "help"),
+     ("how do I use you", "help"), ("so what do you still need?", "status"), ("what did I tell you?", "status"),
+     ("tell me a joke", "unknown"), ("hola", "unknown"), ("prends l'orange", "unknown")],
+)
+def test_more_intents(bench: LanguageModel, text: str, intent: str) -> None:
+    assert bench.understand(text).intent == intent
+
+
+def test_from_the_top_is_an_approach_not_a_reset(bench: LanguageModel) -> None:
+    u = bench.understand("from the top")
+    assert u.intent == "teach" and u.approach == "above"
+
+
+def test_unknown_modifiers_partitives_and_far_positions(kitchen: LanguageModel, workshop: LanguageModel) -> None:
+    assert best(workshop.understand("pick up the claw hammer").object) == "hammer"
+    assert best(kitchen.understand("put the remote on the kitchen counter").destination) == "counter"
+    assert best(kitchen.understand("the bigger of the two sponges").object) == "sponge"
+    assert best(workshop.understand("the smaller of the two screwdrivers").object) == "small_screwdriver"
+    assert best(workshop.understand("the nut furthest to the left").object) == "nut_a"
+    assert best(workshop.understand("the nut on the far right").object) == "nut_c"
+    assert best(workshop.understand("the far left nut").object) == "nut_a"
+
+
+def test_subject_verbs_and_located_deixis(bench: LanguageModel, office: LanguageModel) -> None:
+    u = office.understand("this goes in the drawer")
+    assert u.object is not None and u.object.deictic and best(u.destination) == "drawer"
+    u = bench.understand("the cube over there")  # where the object is, not where it goes
+    assert u.object is not None and u.object.deictic and u.destination is None
+    u = bench.understand("put the duck over there")
+    assert best(u.object) == "yellow_duck" and u.destination is not None and u.destination.deictic
+
+
+@pytest.mark.parametrize(
+    ("text", "obj", "dest"),
+    [("put the ball in the box. no wait, in the tray", "red_ball", "tray"),
+     ("grab the red cube, no, the blue one", "blue_cube", None),
+     ("put the cube in the box, I mean the tray", None, "tray"),
+     ("put the duck in the box, no, put it in the tray", "yellow_duck", "tray"),
+     ("pick up the duck, sorry, the ball", "red_ball", None)],
+)
+def test_corrections_inside_one_utterance(bench: LanguageModel, text: str, obj: str | None,
+                                          dest: str | None) -> None:
+    u = bench.understand(text)
+    assert u.intent == "teach" and best(u.object) == obj and best(u.destination) == dest, text
+
+
+def test_an_unseen_office_scene(office: LanguageModel) -> None:
+    u = office.understand("pop the memory stick into the desk drawer")
+    assert (best(u.object), best(u.destination)) == ("usb_stick", "drawer")
+    u = office.understand("chuck the rubber in the bin")
+    assert (best(u.object), best(u.destination), u.release) == ("eraser", "waste_bin", "drop")
+    assert office.understand("the red one").object.ambiguous  # the red pen and the red USB stick
+    assert best(office.understand("the pen closest to me").object) == "blue_pen"
