@@ -48,6 +48,8 @@ REJECT = phrases(
     "not the right one", "negative", "no way", "not quite", "the other one", "other one", "that is incorrect",
     "not it", "no no", "wrong object", "wrong one", "that is the wrong one", "not correct",
     "that is not what i meant", "that is not the right one", "not that thing", "not the one i meant",
+    "other", "another one", "a different one", "different one", "the next one", "next one", "try another",
+    "try another one", "wrong thing", "not what i wanted", "that is not the one",
 )
 
 def combinations(leads: str, tails: str) -> tuple[str, ...]:
@@ -198,7 +200,7 @@ PLACE_DEIXIS = phrases("here", "there", "over there", "over here", "right there"
                        "this place", "that place", "this spot", "that spot", "this position", "that position",
                        "this location", "that location", "down there", "down here", "in there", "in here")
 #: Generic heads: "the red one", "that thing".
-GENERIC_HEADS = frozenset("one ones thing things object objects item items piece stuff toy".split())
+GENERIC_HEADS = frozenset("one ones thing things object objects item items piece stuff toy tool tools".split())
 #: Asking for a thing for oneself: read as "give me" ("can I have the ball?").
 HANDOVER_REQUESTS = phrases("can i have", "could i have", "may i have", "can i get", "could i get", "may i get",
                             "i would like", "i would like to have", "can you give me", "i want to have")

@@ -83,6 +83,8 @@ class NounPhraseReader:
         while j < len(tokens):
             w = tokens[j]
             noun = self.vocabulary.noun_at(tokens, j)
+            if noun and w in lx.GENERIC_HEADS and noun[0] == 1 and max(noun[1].values()) < 1.0:
+                noun = None  # "the tool nearest to you" is any tool, not the "tool box"
             if noun and (noun[0] > 1 or not self._is_modifier(w) or not self._more_phrase(tokens, j + 1)):
                 nouns, j = noun[1], j + noun[0]
                 break
