@@ -309,3 +309,15 @@ def test_an_unseen_office_scene(office: LanguageModel) -> None:
     assert (best(u.object), best(u.destination), u.release) == ("eraser", "waste_bin", "drop")
     assert office.understand("the red one").object.ambiguous  # the red pen and the red USB stick
     assert best(office.understand("the pen closest to me").object) == "blue_pen"
+
+
+@pytest.mark.parametrize(
+    ("text", "obj", "dest"),
+    [("I'd like the apple in the basket", "apple", "basket"), ("I'd like the apple", "apple", "person"),
+     ("can the apple go in the basket", "apple", "basket"), ("can you put the can in the basket", "soda_can", "basket"),
+     ("pick the orange up off the plate", "orange", None), ("take the apple off", "apple", None)],
+)
+def test_wishes_modals_and_sources(kitchen: LanguageModel, text: str, obj: str, dest: str | None) -> None:
+    """A wish with a place is a placement, a modal "can" is no can, "off the plate" is no Destination."""
+    u = kitchen.understand(text)
+    assert u.intent == "teach" and best(u.object) == obj and best(u.destination) == dest, text

@@ -37,6 +37,7 @@ INTENTS = ("teach", "confirm", "reject", "execute", "stop", "undo", "reset", "st
 PERSON = "person"
 _PUNCT = frozenset(",.;!?")
 _JOINERS = frozenset({",", "and", ".", ";", "!"})
+_MODALS = frozenset("can could would will shall should may".split())
 _QUESTION_WORDS = frozenset("where what which why who how when whose is are does do".split())
 
 
@@ -310,11 +311,17 @@ def _about_dialogue(words: Sequence[str]) -> str:
 
 
 def _handover_requests(tokens: list[str]) -> list[str]:
-    """'can I have the ball' -> 'give me the ball'."""
+    """'can I have the ball' -> 'give me the ball'; but 'I'd like the apple in the basket' wants it
+    put somewhere else -> 'put the apple in the basket'. A modal opening a question ("can the
+    apple go in the basket?") is no "can"."""
+    if len(tokens) > 1 and tokens[0] in _MODALS and (tokens[1] in lx.DETERMINERS or tokens[1] in ("we", "it")):
+        tokens = tokens[1:]
     for i in range(len(tokens)):
         found = match_at(tokens, i, lx.HANDOVER_REQUESTS)
         if found:
-            return tokens[:i] + ["give", "me"] + tokens[i + len(found) :]
+            rest = tokens[i + len(found) :]
+            elsewhere = any(match_at(rest, k, lx.DEST_PREPS) for k in range(len(rest)))
+            return tokens[:i] + (["put"] if elsewhere else ["give", "me"]) + rest
     return tokens
 
 

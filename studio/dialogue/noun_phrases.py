@@ -284,6 +284,10 @@ class RoleReader:
                 last_verb, expect, negate, i = t, "object", False, i + 1
                 r.verbs.append(t)
                 continue
+            after_source = self._after_source(tokens, i) if r.object is not None and expect is None else None
+            if after_source is not None:
+                i = after_source  # "pick the sponge up off the counter": where it is, not where it goes
+                continue
             prep = match_at(tokens, i, lx.DEST_PREPS)
             if t in lx.PARTICLES and (prep is None or len(prep) == 1):
                 handover = handover or (t == "over" and last_verb in _HANDING)
@@ -325,6 +329,14 @@ class RoleReader:
         words = " ".join(tokens[i:end])
         desc = Description(text=words, relation=dict(lx.RELATIONS)[relation], landmark=landmark)
         return Phrase(words, desc), end
+
+    def _after_source(self, tokens: Sequence[str], i: int) -> int | None:
+        """The index after 'off the counter' / 'from the tray' at ``i``, or None."""
+        source = match_at(tokens, i, lx.SOURCE_PREPS)
+        if source is None or i + len(source) >= len(tokens):
+            return None
+        found = self.reader.read(tokens, i + len(source), relations=False)
+        return found[1] if found is not None else None
 
     @staticmethod
     def _later_prep(tokens: Sequence[str], i: int) -> bool:
