@@ -131,6 +131,7 @@ class Session:
         self._offline = False
         #: the modality each parameter of the input being handled came by (for provenance)
         self._pending_prov: dict[Param, Modality] = {}
+        self._prov_hint: dict[Param, Modality] = {}
         self.prompt = replies.request("object")
 
     # ===== inputs ==================================================================
@@ -217,6 +218,7 @@ class Session:
             self._stop(None)
             self.state = model.reset(self._defaults)
             self.provenance.clear()
+            self._prov_hint.clear()
             self._held.clear()
             self._gestures.clear()
             self.execution_outcome = None
@@ -571,10 +573,18 @@ class Session:
             self._say(prefix + self._next_question())
 
     def _note_provenance(self, before: model.TaskState, params: Mapping[Param, Any], modality: Modality) -> None:
-        pending = self._pending_prov
-        for p in params:
-            if p in self.state.memory and (p not in before.memory or before.memory[p] != self.state.memory[p]):
-                self.provenance[p] = Provenance.now(pending.get(p, modality), self.clock)
+        """Record who taught each value that entered or changed in S_m.
+
+        A parameter may join memory later than the input that carried it (an i^k
+        riding along with O joins on O's confirmation), so the modality of every
+        input is remembered per parameter until its value lands.
+        """
+        self._prov_hint.update(self._pending_prov)
+        for p, v in self.state.memory.items():
+            changed = p not in before.memory or before.memory[p] != v
+            is_default = p not in self._prov_hint and self.state.defaults.get(p) == v
+            if (changed or p not in self.provenance) and not is_default:
+                self.provenance[p] = Provenance.now(self._prov_hint.get(p, modality), self.clock)
 
     def _approach(self, param: Param, value: Any) -> None:
         """Move the arm over the candidate (S_a = P_c) so the person sees what it means."""

@@ -95,3 +95,16 @@ def test_timed_lines_play_while_the_arm_moves(tmp_path):
     doc = json.loads(proc.stdout)
     times = [t["t"] for t in doc["transcript"] if t["who"] == "user"]
     assert times == [0.5, 1.0]
+
+
+def test_replay_after_moving_the_destination_too(taught):
+    proc = studio("replay", str(taught / "task.json"), "--move", "box=0.3,0.75", "--move", "red_cube=0.5,0.3")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["status"] == "success" and out["placed_in"] == "box"
+    assert abs(out["final_position"][1] - 0.75) < 0.1
+
+
+def test_replay_rejects_a_bad_move(taught):
+    proc = studio("replay", str(taught / "task.json"), "--move", "banana=1,2")
+    assert proc.returncode == 2 and "banana" in proc.stderr and "Traceback" not in proc.stderr

@@ -202,3 +202,16 @@ def test_stop_halts_execution_and_keeps_the_task(session):
     session.advance(1.0)
     assert max(abs(a - b) for a, b in zip(q, session.robot_state().joints, strict=True)) < 0.05
     session.robot.submit(Command("stop"))
+
+
+def test_provenance_of_a_destination_that_rode_along(session):
+    session.say("robot, could you pick this and place it inside the box")
+    session.point("red_cube")
+    settle(session)
+    session.confirm(True)
+    settle(session)
+    session.confirm(True)
+    prov = session.provenance_json()
+    assert prov["object"]["modality"] == "pointing"
+    assert prov["destination"]["modality"] == "typed"
+    assert "pregrasp" not in prov  # a default, not taught

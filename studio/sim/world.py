@@ -25,6 +25,7 @@ from studio.scene import Scene, Twin, resolve_mesh
 from studio.sim.robot_model import ARM_JOINTS, FINGER_JOINTS, HOME_JOINTS, TCP_LINK, resolved_urdf
 
 TIME_STEP = 1.0 / 240.0
+_IDENTITY = Pose((0.0, 0.0, 0.0))
 OBJECT_FRICTION = 1.0
 FLOOR_Z = -0.75
 
@@ -76,6 +77,7 @@ class World:
         c.setTimeStep(TIME_STEP)
         c.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1)
         self.floor = c.loadURDF("plane.urdf", [0, 0, FLOOR_Z])
+        self._static_poses: dict[str, Pose] = {}
         self.bodies: dict[str, TwinBody] = {t.id: self._add_twin(t) for t in scene.twins}
         self.body_to_id = {tb.body: tid for tid, tb in self.bodies.items()}
         self.robot = self._add_robot()
@@ -120,7 +122,7 @@ class World:
         mass = 0.0 if t.static else t.mass
         body = c.createMultiBody(mass, col, vis, t.position, _xyzw_yaw(t.yaw))
         self._set_friction(body, t)
-        return TwinBody(t, body, Pose((0.0, 0.0, 0.0)))
+        return TwinBody(t, body, _IDENTITY)
 
     def _primitive_shapes(self, t: Twin) -> tuple[int, int]:
         c = self.client
@@ -179,9 +181,29 @@ class World:
 
     # ----- queries --------------------------------------------------------
     def twin_pose(self, twin_id: str) -> Pose:
+        """The twin's frame in the world (bounding-box centre, turned by its yaw).
+
+        Static twins never move and primitive twins need no offset: both skip the
+        pose composition, since front ends ask for every twin at 30 Hz.
+        """
         tb = self.bodies[twin_id]
+        if tb.twin.static and twin_id in self._static_poses:
+            return self._static_poses[twin_id]
         pos, orn = self.client.getBasePositionAndOrientation(tb.body)
-        return Pose(tuple(pos), _wxyz(orn)).compose(tb.body_to_twin)
+        pose = Pose(tuple(pos), _wxyz(orn))
+        if tb.body_to_twin != _IDENTITY:
+            pose = pose.compose(tb.body_to_twin)
+        if tb.twin.static:
+            self._static_poses[twin_id] = pose
+        return pose
+
+    def place_twin(self, twin_id: str, pose: Pose) -> None:
+        """Teleport a twin's frame to ``pose`` (world), at rest."""
+        tb = self.bodies[twin_id]
+        body = pose.compose(tb.body_to_twin.inverse())
+        self.client.resetBasePositionAndOrientation(tb.body, body.position, _xyzw(body.wxyz))
+        self.client.resetBaseVelocity(tb.body, [0, 0, 0], [0, 0, 0])
+        self._static_poses.pop(twin_id, None)
 
     def twin_poses(self) -> dict[str, Pose]:
         return {tid: self.twin_pose(tid) for tid in self.bodies}

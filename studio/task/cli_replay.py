@@ -41,17 +41,13 @@ def parse_move(spec: str, scene: Scene) -> tuple[str, float, float, float | None
 
 
 def move_twin(robot, twin_id: str, x: float, y: float, yaw_deg: float | None) -> None:
-    """Relocate a twin in the simulation (kept on its current height)."""
+    """Relocate a twin in the simulation (kept at its current height)."""
     from studio.pose import Pose
 
     w = robot.world
-    tb = w.bodies[twin_id]
     cur = w.twin_pose(twin_id)
-    yaw = math.radians(yaw_deg if yaw_deg is not None else tb.twin.yaw)
-    new_twin = Pose.from_xyz_yaw((x, y, cur.position[2]), yaw)
-    body = new_twin.compose(tb.body_to_twin.inverse())
-    wq, xq, yq, zq = body.wxyz
-    w.client.resetBasePositionAndOrientation(tb.body, body.position, [xq, yq, zq, wq])
+    yaw = math.radians(yaw_deg if yaw_deg is not None else w.bodies[twin_id].twin.yaw)
+    w.place_twin(twin_id, Pose.from_xyz_yaw((x, y, cur.position[2]), yaw))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -99,7 +95,9 @@ def pick_place_of(task: TaughtTask, scene: Scene, robot):
     v = {p: value(state, p) for p in Param}
     dest = v[Param.D]
     if isinstance(dest, SurfacePoint):
-        destination = Destination(dest.twin, robot.object_pose(dest.twin).compose(__import__("studio.pose", fromlist=["Pose"]).Pose(dest.point)).position)
+        from studio.pose import Pose
+
+        destination = Destination(dest.twin, robot.object_pose(dest.twin).compose(Pose(dest.point)).position)
     else:
         destination = Destination(str(dest))
     return PickPlace(

@@ -151,6 +151,8 @@ class StudioApp:
         self._twins_at = 0.0
         self._notified_turns = len(session.transcript)
         self._stop = threading.Event()
+        self._paused = threading.Event()
+        self._last_clock = time.monotonic()
         self._threads: list[threading.Thread] = []
         self._wire()
         self.publish()
@@ -291,8 +293,10 @@ class StudioApp:
             return False
         return turns != self._notified_turns or time.monotonic() - self._panels_at >= 1.0 / PANEL_HZ
 
-    def publish(self) -> Snapshot:
+    def publish(self) -> Snapshot | None:
         """One streamer tick: push what changed since the last one to every browser."""
+        if self._paused.is_set():
+            return None
         snap = self.snapshot()
         st = self.stats
         st.ticks += 1
@@ -337,10 +341,32 @@ class StudioApp:
         for t in self._threads:
             t.start()
 
+    def pause(self) -> None:
+        """Another mode takes the screen: hide the cell, stop the session's clock (state kept)."""
+        self._paused.set()
+        self.view.set_visible(False)
+        self.gizmo.handle.visible = False
+        self.beam.clear()
+        self.panels.set_visible(False)
+
+    def resume(self) -> None:
+        """Back to teach-in: show everything and let the session's time run again."""
+        self.view.set_visible(True)
+        self.gizmo.handle.visible = True
+        self.panels.set_visible(True)
+        self._last_clock = time.monotonic()  # the paused time does not count
+        self._paused.clear()
+
+    @property
+    def paused(self) -> bool:
+        return self._paused.is_set()
+
     def _tick_clock(self) -> None:
         now = time.monotonic()
         dt = min(MAX_STEP_S, now - self._last_clock)
         self._last_clock = now
+        if self._paused.is_set():
+            return
         if dt > 0:
             with self.session.lock:
                 self.session.advance(dt)

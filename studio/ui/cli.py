@@ -45,6 +45,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="keep the taught task in FILE after every change, and resume from it if it exists",
     )
+    parser.add_argument(
+        "--broker",
+        metavar="mqtt://HOST:PORT",
+        default=None,
+        help="use the robot behind this MQTT broker (started with `studio robot`) instead of the in-process simulation",
+    )
+    parser.add_argument("--cell", default="cell1", help="the robot cell on the broker (with --broker)")
 
 
 def port_free(host: str, port: int) -> bool:
@@ -93,17 +100,30 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.port is None and port != DEFAULT_PORT:
         print(f"port {DEFAULT_PORT} is taken; using {port}", flush=True)
-    return serve(scene, args.host, port, args.autosave, explicit_port=args.port is not None)
+    robot = None
+    if args.broker:
+        from studio.robot import RobotUnavailable
+
+        try:
+            from studio.remote.client import connect_robot
+
+            robot = connect_robot(args.broker, args.cell)
+        except (RobotUnavailable, ValueError) as exc:
+            print(f"studio serve: {exc}", file=sys.stderr)
+            return 2
+    return serve(scene, args.host, port, args.autosave, explicit_port=args.port is not None, robot=robot)
 
 
-def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: bool) -> int:
-    """Start the session, server and studio; block until Ctrl-C."""
+def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: bool, robot=None) -> int:
+    """Start the session, server and studio (both modes); block until Ctrl-C."""
     import viser
 
+    from studio.joint.view import JointActionMode
     from studio.session import Session
     from studio.ui.app import StudioApp
+    from studio.ui.modes import ModeSwitch
 
-    session = Session(scene)
+    session = Session(scene, robot=robot)
     path = autosave or default_autosave(scene.name)
     path.parent.mkdir(parents=True, exist_ok=True)
     if autosave is not None and autosave.exists():
@@ -120,6 +140,8 @@ def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: boo
         print(f"studio serve: port {port} on {host} is already in use", file=sys.stderr)
         return 2
     app = StudioApp(session, server, autosave=path)
+    joint = JointActionMode(server, scene)
+    ModeSwitch(server, app, joint)
     app.start()
     print(f"Teach-in Studio ({scene.name}) at {url_for(host, server.get_port())}", flush=True)
     print(f"autosaving the taught task to {path} (resume with --autosave {path})", flush=True)
@@ -128,6 +150,7 @@ def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: boo
     except KeyboardInterrupt:
         pass
     finally:
+        joint.close()
         app.close()
         server.stop()
     return 0

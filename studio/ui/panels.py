@@ -150,7 +150,7 @@ class Panels:
         self._shown: dict[str, Any] = {}
 
     def _build_teach(self, gui: viser.GuiApi) -> None:
-        with gui.add_folder("Teach"):
+        with gui.add_folder("Teach") as self.teach_folder:
             with gui.add_form(None) as self.command_form:
                 self.command = gui.add_text(
                     "Command",
@@ -168,7 +168,7 @@ class Panels:
             )
 
     def _build_task(self, gui: viser.GuiApi) -> None:
-        with gui.add_folder("Task"):
+        with gui.add_folder("Task") as self.task_folder:
             self.task = gui.add_markdown("")
             self.model = gui.add_markdown("")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
@@ -176,7 +176,7 @@ class Panels:
             self.stop = gui.add_button("Stop", color="red", icon=viser.Icon.PLAYER_STOP)
 
     def _build_files(self, gui: viser.GuiApi) -> None:
-        with gui.add_folder("Files", expand_by_default=False):
+        with gui.add_folder("Files", expand_by_default=False) as self.files_folder:
             self.export_task = gui.add_button("Export task", icon=viser.Icon.DOWNLOAD)
             self.export_chart = gui.add_button("Export state chart", icon=viser.Icon.CHART_DOTS)
             self.import_task = gui.add_upload_button(
@@ -184,6 +184,11 @@ class Panels:
             )
             self.files_status = gui.add_markdown("")
             self.reset = gui.add_button("Reset", icon=viser.Icon.REFRESH)
+
+    def set_visible(self, visible: bool) -> None:
+        """Show or hide the teach-in panels (the joint-action mode has its own)."""
+        for handle in (self.status, self.teach_folder, self.task_folder, self.files_folder):
+            handle.visible = visible
 
     def show(self, m: PanelModel) -> None:
         """Update the handles whose content changed."""

@@ -122,10 +122,17 @@ class CellView:
 
             urdf = load_yourdfpy()
         base = self.scene.robot_base
-        self.server.scene.add_frame(
+        self._robot_frame = self.server.scene.add_frame(
             "/robot", show_axes=False, position=base.position, wxyz=base.wxyz
         )
         return ViserUrdf(self.server, urdf, root_node_name="/robot")
+
+    def set_visible(self, visible: bool) -> None:
+        """Show or hide the whole cell (another studio mode draws its own)."""
+        for node in (*self._twin_nodes.values(), self._robot_frame, *self._ghosts.values()):
+            node.visible = visible
+        if self._highlight is not None:
+            self._highlight.visible = visible
 
     # ----- updates ----------------------------------------------------------
     def show_robot(self, state: RobotState) -> bool:

@@ -1,0 +1,41 @@
+"""The studio's two modes: teach-in (the first paper) and joint action (the second).
+
+One browser page, one switch at the top. Each mode keeps its own state while the
+other runs: the teach-in session's clock stops (nothing taught is touched) and
+the joint-action model pauses, so switching back resumes exactly where it was.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import viser
+
+TEACH_IN = "Teach-in"
+JOINT_ACTION = "Joint action"
+MODES = (TEACH_IN, JOINT_ACTION)
+
+
+class ModeSwitch:
+    """A button group choosing the mode; :meth:`switch` does the work (tests call it too)."""
+
+    def __init__(self, server: viser.ViserServer, teach: Any, joint: Any) -> None:
+        self.teach = teach
+        self.joint = joint
+        self.mode = TEACH_IN
+        self.buttons = server.gui.add_button_group("Mode", MODES, order=-1000.0)
+        self.buttons.on_click(self._clicked)
+
+    async def _clicked(self, event: viser.GuiEvent) -> None:
+        self.switch(event.target.value)
+
+    def switch(self, mode: str) -> None:
+        if mode not in MODES or mode == self.mode:
+            return
+        if mode == JOINT_ACTION:
+            self.teach.pause()
+            self.joint.activate()
+        else:
+            self.joint.deactivate()
+            self.teach.resume()
+        self.mode = mode
