@@ -1,18 +1,43 @@
 """Simulation speed: one full headless pick-and-place, against bare ``stepSimulation``.
 
 Prints simulated seconds per wall second, and the project's overhead (motion
-control, contact checks, execution logic) over stepping the same world for the
-same number of steps with nothing else. Run by hand: ``python bench/sim_speed.py``.
+control, contact checks, execution logic) over bare ``stepSimulation`` of the
+same world for the same number of steps. The bare run replays the very motor
+set-points the project sent (recorded), so both worlds carry the same physics
+load (a moving arm and a grasped object cost more per step than a world at rest).
+Run by hand: ``python bench/sim_speed.py``.
 """
 
 from __future__ import annotations
 
 import time
 
+import pybullet as pb
+
 from studio.scene import load_scene
-from studio.sim.robot import SimRobot
-from studio.sim.world import TIME_STEP, World
+from studio.sim.robot import ARM_EFFORT, SimRobot
+from studio.sim.world import World
 from studio.task.plan import Execution, PickPlace, run_blocking
+
+
+def replay_bare(world: World, trace: list, first_step: int, steps: int) -> float:
+    """Step a bare world ``steps`` times, sending the recorded set-points at their steps."""
+    world.restore(world_initial[id(world)])
+    c, rid, arm, fingers = world.client, world.robot, world.arm_joints, world.finger_joints
+    step_sim, control = c.stepSimulation, c.setJointMotorControlArray
+    due = {s - first_step: (a, f) for s, a, f in trace}
+    t0 = time.perf_counter()
+    for i in range(steps):
+        if i in due:
+            a, f = due[i]
+            control(rid, arm, pb.POSITION_CONTROL, targetPositions=a, forces=ARM_EFFORT, positionGains=[0.3] * 6)
+            control(rid, fingers, pb.POSITION_CONTROL, targetPositions=[f[0]] * 2, forces=[f[1]] * 2,
+                    positionGains=[0.05] * 2, velocityGains=[1.0] * 2)  # fmt: skip
+        step_sim()
+    return time.perf_counter() - t0
+
+
+world_initial: dict[int, int] = {}
 
 
 def main(repeats: int = 3) -> None:
@@ -20,17 +45,18 @@ def main(repeats: int = 3) -> None:
     scene = load_scene()
     robot = SimRobot(scene)
     bare = World(scene)
+    world_initial[id(bare)] = bare.snapshot()
     runs, bare_walls = [], []
     for _ in range(repeats):
         for obj, dest in (("red_cube", "box"), ("mug", "tray")):
             robot.reset()
+            robot.trace = []
+            steps0 = robot._step_count  # noqa: SLF001 - the bench reads the step counter
             t0 = time.perf_counter()
             out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, obj, dest)))
             runs.append((obj, dest, out.status, out.sim_seconds, time.perf_counter() - t0))
-            t0 = time.perf_counter()
-            for _ in range(int(out.sim_seconds / TIME_STEP)):
-                bare.client.stepSimulation()
-            bare_walls.append(time.perf_counter() - t0)
+            steps = robot._step_count - steps0  # noqa: SLF001
+            bare_walls.append(replay_bare(bare, robot.trace, steps0, steps))
     robot.close()
     bare.close()
     ours_wall, bare_wall = sum(r[4] for r in runs), sum(bare_walls)

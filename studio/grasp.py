@@ -23,6 +23,10 @@ from studio.scene import Twin
 
 #: Distance from the TCP (between the finger pads) to the fingertips, metres.
 TCP_TO_TIP = 0.01
+#: Fingertips this far above the supporting surface when grasping flat objects, metres.
+TIP_CLEARANCE = 0.003
+#: How far above the TCP the finger pads reach (then the palm), metres.
+PAD_REACH = 0.06
 #: Largest object the jaws open around, metres (the gripper's stroke less a margin).
 MAX_GRASP_WIDTH = 0.10
 PREGRASP_CLEARANCE = 0.10
@@ -55,11 +59,18 @@ def top_down_rotation(jaws_along_object_x: bool) -> tf.SO3:
 
 
 def grasp_height(twin: Twin) -> float:
-    """TCP height above the object's centre: low enough for a firm hold, tips off the table."""
+    """TCP height above the object's centre for a top-down grasp.
+
+    At the centre when possible; higher for tall objects, so that their top stays
+    clear of the palm (the pads reach ``PAD_REACH`` above the TCP); lower for flat
+    ones, so that the pads overlap them with the fingertips just off the table.
+    """
     half = twin.size[2] / 2.0
-    lowest = -half + TCP_TO_TIP + 0.008  # fingertips 8 mm above the supporting surface
-    highest = half - 0.02  # pads overlap the object by at least 2 cm
-    return float(min(max(0.0, lowest), max(lowest, highest)) if half > 0.03 else max(lowest, 0.0))
+    lowest = -half + TCP_TO_TIP + TIP_CLEARANCE
+    below_palm = half - PAD_REACH + 0.005
+    lo = max(lowest, below_palm)
+    hi = max(lowest, half - 0.01)
+    return float(min(max(0.0, lo), hi))
 
 
 def default_grasp(twin: Twin, approach: str = "above", robot_xy: tuple[float, float] = (0.0, 0.0)) -> GraspPoses:
@@ -100,8 +111,12 @@ def lifted(grasp: Pose, lift_m: float) -> Pose:
 
 
 def default_force(twin: Twin) -> float:
-    """Closing force in newtons: enough for friction ~1 on both pads with a safety margin."""
-    return float(min(80.0, max(10.0, 10.0 + 60.0 * twin.mass)))
+    """Closing force in newtons: ~10 g of grip per gram of object (friction ~1 on both pads).
+
+    Light objects get little: squeezing a 10 g pen with 10 N makes it squirt out
+    of the jaws (in the simulation as in a real hand).
+    """
+    return float(min(80.0, max(3.0, 2.0 + 80.0 * twin.mass)))
 
 
 def _pose(rot: tf.SO3, position: tuple[float, ...]) -> Pose:

@@ -110,3 +110,54 @@ def test_cli_pick_bad_scene_is_a_clear_error(write_scene):
     path = write_scene("{ not json")
     proc = run_cli("pick", "red_cube", "--to", "box", "--scene", str(path))
     assert proc.returncode == 2 and "not valid JSON" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.fixture(scope="module")
+def other_cells():
+    from studio.scene import load_scene
+    from studio.sim.robot import SimRobot
+
+    cells = {}
+    for name in ("kitchen", "workshop", "office"):
+        s = load_scene(f"scenes/{name}.json")
+        cells[name] = (s, SimRobot(s))
+    yield cells
+    for _, r in cells.values():
+        r.close()
+
+
+@pytest.mark.parametrize(
+    "cell, obj, dest",
+    [
+        ("office", "red_pen", "in_tray"),  # 12 mm thin, 10 g: little force, fingertips near the desk
+        ("office", "usb_stick", "drawer"),  # 10 mm flat
+        ("workshop", "spray_can", "parts_bin"),  # 18 cm tall: grasped high, top clear of the palm
+        ("workshop", "nut_b", "toolbox"),  # carried over the shelf's height, into a deep box
+        ("kitchen", "remote", "rack"),  # long and flat, turned 10 degrees
+        ("kitchen", "soda_can", "basket"),
+    ],
+)
+def test_objects_of_other_cells(other_cells, cell, obj, dest):
+    scene, robot = other_cells[cell]
+    robot.reset()
+    out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, obj, dest)))
+    assert out.status == "success", out.message
+
+
+def test_an_obstacle_stops_the_arm_and_says_what_it_hit(other_cells):
+    """The glue stands under a shelf: the arm must stop at the shelf, not shove it or drop things."""
+    scene, robot = other_cells["workshop"]
+    robot.reset()
+    shelf = robot.object_pose("shelf").position
+    out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, "glue", "parts_bin")))
+    assert out.status == "error" and "shelf" in out.message
+    assert np.allclose(robot.object_pose("shelf").position, shelf, atol=1e-3)
+
+
+def test_too_wide_for_the_gripper_is_refused_before_moving(other_cells):
+    scene, robot = other_cells["office"]
+    robot.reset()
+    q = robot.joints().copy()
+    out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, "notebook", "drawer")))
+    assert out.status == "error" and "wide" in out.message
+    assert np.allclose(robot.joints(), q, atol=1e-3)

@@ -61,6 +61,9 @@ class SimRobot:
         self._step_count = 0
         self._sent_arm: np.ndarray | None = None
         self._sent_fingers: tuple[float, float] | None = None
+        #: set to a list to record every motor set-point sent (step, arm targets, fingers),
+        #: so a benchmark can replay the same motion on a bare world
+        self.trace: list[tuple[int, list[float] | None, tuple[float, float] | None]] | None = None
         self.events: list[tuple[float, str, str]] = []  # (time, kind, detail): arrived, grasped, dropped...
 
     # ----- the Robot interface -----------------------------------------
@@ -164,6 +167,8 @@ class SimRobot:
         """Send motor targets to pybullet, only when they changed (targets persist there)."""
         c, w = self.world.client, self.world
         arm = self._q_target
+        if self.trace is not None and (arm is not self._sent_arm or (self._finger_target, self._finger_force) != self._sent_fingers):
+            self.trace.append((self._step_count, arm.tolist(), (self._finger_target, self._finger_force)))
         if arm is not self._sent_arm:
             c.setJointMotorControlArray(
                 w.robot, w.arm_joints, pb.POSITION_CONTROL, targetPositions=arm.tolist(),
@@ -252,6 +257,9 @@ class SimRobot:
         return CommandResult(cmd.id, "ok", "arrived", self._held)
 
     def _watch(self, cmd: Command) -> CommandResult | None:
+        blocked = self._collision(cmd)
+        if blocked is not None:
+            return CommandResult(cmd.id, "error", f"blocked: the arm touched the {blocked}; stopped", self.held_object())
         if cmd.watch_held and self._closed and self.held_object() != cmd.watch_held:
             if not self._still_held_soon(cmd.watch_held):
                 self._held = None
@@ -259,6 +267,32 @@ class SimRobot:
         if cmd.until_contact and self._touches_something(cmd.watch_held):
             self._held = self.held_object() if self._closed else None
             return CommandResult(cmd.id, "contact", "stopped at contact", self._held)
+        return None
+
+    def _collision(self, cmd: Command) -> str | None:
+        """A twin the arm (not just the finger pads) or the held object runs into, if any.
+
+        The planner knows no obstacles, so this is the safety net: the motion stops
+        and says what it hit, instead of shoving on (or silently losing the object).
+        Pads may touch anything (grasping, placing); the held object may touch its
+        destination only in a guarded move.
+        """
+        w = self.world
+        fingers = set(w.finger_joints)
+        for cp in w.contacts(w.robot):
+            other = cp[2]
+            if other == w.robot or cp[3] in fingers:
+                continue
+            tid = w.body_to_id.get(other)
+            if tid is None or tid == self._held or tid == cmd.watch_held:
+                continue
+            if cp[8] < -0.002 or cp[9] > 1.0:  # penetrating, or pressing with more than 1 N
+                return w.bodies[tid].twin.name
+        if self._held and not (cmd.linear or cmd.until_contact):  # in transit it touches nothing
+            for cp in w.contacts(w.bodies[self._held].body):
+                tid = w.body_to_id.get(cp[2])
+                if tid is not None and tid != self._held:
+                    return w.bodies[tid].twin.name
         return None
 
     def _still_held_soon(self, twin_id: str) -> bool:

@@ -75,7 +75,7 @@ class World:
         c.setAdditionalSearchPath(pybullet_data.getDataPath())
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(TIME_STEP)
-        c.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1)
+        c.setPhysicsEngineParameter(numSolverIterations=20, deterministicOverlappingPairs=1)
         self.floor = c.loadURDF("plane.urdf", [0, 0, FLOOR_Z])
         self._static_poses: dict[str, Pose] = {}
         self.bodies: dict[str, TwinBody] = {t.id: self._add_twin(t) for t in scene.twins}

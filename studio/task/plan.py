@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from studio.grasp import default_force, default_grasp
+from studio.grasp import MAX_GRASP_WIDTH, default_force, default_grasp, grasp_width
 from studio.pose import Pose
 from studio.robot import Command, CommandResult, Robot
 from studio.scene import Scene, Twin
@@ -27,6 +27,8 @@ PERSON = "person"
 RIM_CLEARANCE = 0.05  # object bottom above a container's rim when carried in / dropped
 SURFACE_CLEARANCE = 0.08
 RETREAT = 0.12
+CARRY_CLEARANCE = 0.05
+MAX_CARRY_HEIGHT = 0.65
 HANDOVER_DISTANCE = 0.9
 HANDOVER_HEIGHT = 0.35
 
@@ -81,6 +83,8 @@ class Waypoints:
     above_destination: Pose
     release: Pose
     retreat: Pose
+    #: the transit at a safe height: straight up, straight across, then down to P_d
+    carry: tuple[Pose, ...] = ()
 
 
 class PlanError(ValueError):
@@ -96,18 +100,41 @@ def plan_waypoints(robot: Robot, scene: Scene, task: PickPlace) -> Waypoints:
     if not scene.has(task.object):
         raise PlanError("error", f"unknown object '{task.object}'")
     obj_twin = scene.twin(task.object)
+    if grasp_width(obj_twin) > MAX_GRASP_WIDTH:
+        raise PlanError(
+            "error",
+            f"the {obj_twin.name} is {grasp_width(obj_twin) * 100:.0f} cm wide; "
+            f"my gripper opens only {MAX_GRASP_WIDTH * 100:.0f} cm",
+        )
     obj = robot.object_pose(task.object)
     upright = Pose(obj.position, _yaw_only(obj.wxyz))
     pre, grasp, post = (upright.compose(p) for p in (task.pregrasp, task.grasp, task.postgrasp))
     above, release = destination_poses(robot, scene, task, obj_twin, upright)
     retreat = release.translated(dz=RETREAT)
-    wp = Waypoints(pre, grasp, post, above, release, retreat)
-    for name in ("pregrasp", "grasp", "postgrasp", "above_destination", "release"):
-        pose = getattr(wp, name)
+    carry = carry_path(robot, scene, task, obj_twin, post, above)
+    wp = Waypoints(pre, grasp, post, above, release, retreat, carry)
+    named = [(n, getattr(wp, n)) for n in ("pregrasp", "grasp", "postgrasp", "above_destination", "release")]
+    for name, pose in named + [("carry", p) for p in carry]:
         if not robot.reachable(pose):
             pos = ", ".join(f"{v:.2f}" for v in pose.position)
             raise PlanError("unreachable", f"the {name.replace('_', ' ')} pose ({pos}) is out of the arm's reach")
     return wp
+
+
+def carry_path(robot: Robot, scene: Scene, task: PickPlace, obj: Twin, post: Pose, above: Pose) -> tuple[Pose, ...]:
+    """Up, across and down at a height that clears every other twin's top.
+
+    The execution knows no obstacle model beyond the twins, so the transit stays
+    above all of them (shelves included) with the carried object's bottom
+    ``CARRY_CLEARANCE`` over the highest; straight lines keep that height all the way.
+    """
+    below_tcp = task.grasp.position[2] + obj.size[2] / 2  # object bottom under the TCP
+    tops = [robot.object_pose(t.id).position[2] + t.size[2] / 2 for t in scene.twins if t.id != obj.id]
+    z = max([post.position[2], above.position[2], *(top + below_tcp + CARRY_CLEARANCE for top in tops)])
+    z = min(z, MAX_CARRY_HEIGHT)
+    up = Pose((post.position[0], post.position[1], z), post.wxyz)
+    over = Pose((above.position[0], above.position[1], z), above.wxyz)
+    return tuple(p for p in (up, over) if p.distance(post)[0] > 1e-3 or p is over)
 
 
 def destination_poses(robot: Robot, scene: Scene, task: PickPlace, obj: Twin, obj_pose: Pose) -> tuple[Pose, Pose]:
@@ -307,14 +334,15 @@ class Execution:
             yield Command("open")
             return self._outcome("missed", f"the gripper closed but is not holding the {held}")
         self._reached("closed")
-        for pose, arm, kw in (
-            (wp.postgrasp, "P_post", {"linear": True, "speed": 0.5}),
-            (wp.above_destination, "P_d", {}),
-        ):
-            res = yield Command("move", pose=pose, watch_held=held, **kw)
+        res = yield Command("move", pose=wp.postgrasp, watch_held=held, linear=True, speed=0.5)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_post")
+        for pose in (*wp.carry, wp.above_destination):
+            res = yield Command("move", pose=pose, watch_held=held, linear=True)
             if res.status != "ok":
                 return self._outcome(_status(res), res.message)
-            self._reached(arm)
+        self._reached("P_d")
         if t.release == "place" and t.destination.twin != PERSON:
             res = yield Command("move", pose=wp.release.translated(dz=-0.01), linear=True, speed=0.25, watch_held=held, until_contact=True)
             if res.status not in ("ok", "contact"):
