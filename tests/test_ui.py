@@ -254,3 +254,27 @@ def test_reset_button_forgets_the_task(studio):
     app.settle()
     assert app.session.params_json()["object"] is None
     assert app.session.dialogue_state == "Request"
+
+
+def test_fast_robot_poser_matches_viser_urdf(urdf):
+    """Our per-joint update must put every link where ViserUrdf.update_cfg would."""
+    from viser.extras import ViserUrdf
+
+    from studio.ui.robot_pose import RobotPoser
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        reference = ViserUrdf(server, urdf, root_node_name="/ref")
+        ours = ViserUrdf(server, urdf, root_node_name="/ours")
+        poser = RobotPoser(ours)
+        rng = np.random.default_rng(5)
+        poser.show(np.zeros(7))
+        for _ in range(5):
+            cfg = np.concatenate([rng.uniform(-2, 2, 6), [rng.uniform(0, 0.05)]])
+            reference.update_cfg(cfg)
+            poser.show(cfg)
+            for a, b in zip(reference._joint_frames, ours._joint_frames, strict=True):  # noqa: SLF001
+                assert np.allclose(a.position, b.position, atol=1e-6)
+                assert abs(abs(float(np.dot(a.wxyz, b.wxyz))) - 1.0) < 1e-6
+    finally:
+        server.stop()

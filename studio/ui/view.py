@@ -24,6 +24,7 @@ from studio.pose import Pose
 from studio.robot import RobotState
 from studio.scene import Scene, Twin, resolve_mesh
 from studio.sim.world import color_rgba, open_box_parts
+from studio.ui.robot_pose import RobotPoser
 
 #: Moves smaller than this (metres / radians) are not sent to the browsers.
 POSITION_EPS = 2e-4
@@ -73,6 +74,7 @@ class CellView:
         self._twin_nodes = {t.id: self._add_twin(t) for t in scene.twins}
         self._twin_shown: dict[str, Pose] = {t.id: t.pose for t in scene.twins}
         self._robot = self._add_robot(urdf)
+        self._poser = RobotPoser(self._robot)
         self._joints_shown: np.ndarray | None = None
         self._highlight: viser.BoxHandle | None = None
         self._highlighted: str | None = None
@@ -140,7 +142,7 @@ class CellView:
         cfg = robot_cfg(state)
         if self._joints_shown is not None and np.max(np.abs(cfg - self._joints_shown)) < JOINT_EPS:
             return False
-        self._robot.update_cfg(cfg)
+        self._poser.show(cfg)
         self._joints_shown = cfg
         return True
 
