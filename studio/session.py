@@ -293,6 +293,15 @@ class Session:
             out[p.value] = _json_value(p, v)
         return out
 
+    def values_json(self) -> dict[str, Any]:
+        """What the task would use now: taught values, else the defaults once the object is known."""
+        out: dict[str, Any] = dict.fromkeys(PARAM_NAMES)
+        for p in model.ORDER:
+            v = model.value(self.state, p)
+            if v is not None:
+                out[p.value] = _json_value(p, v)
+        return out
+
     def provenance_json(self) -> dict[str, Any]:
         return {p.value: prov.to_json() for p, prov in self.provenance.items()}
 

@@ -278,3 +278,14 @@ def test_fast_robot_poser_matches_viser_urdf(urdf):
                 assert abs(abs(float(np.dot(a.wxyz, b.wxyz))) - 1.0) < 1e-6
     finally:
         server.stop()
+
+
+def test_task_panel_shows_defaults_as_default(studio):
+    s = studio.session
+    s.say("pick the red cube")
+    s.confirm(True)
+    table = panel_model(s).task
+    row = next(line for line in table.splitlines() if "| pregrasp |" in line)
+    assert "default" in row and "—" not in row.split("|")[3]
+    obj = next(line for line in table.splitlines() if "| object |" in line)
+    assert "red_cube" in obj and "typed" in obj

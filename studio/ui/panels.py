@@ -51,7 +51,7 @@ def panel_model(session: Any) -> PanelModel:
         log=log_markdown(session.transcript),
         confirm_visible=state == "Confirm",
         confirm=confirm_markdown(session.prompt, session.choices, session.scene),
-        task=task_markdown(session.params_json(), session.provenance_json()),
+        task=task_markdown(session.values_json(), session.provenance_json(), session.params_json()),
         model=model_markdown(session.model_state_json(), state),
         progress=progress,
         has_task=session.export_task_json() is not None,
@@ -86,12 +86,18 @@ def confirm_markdown(prompt: str, choices: list[str], scene: Any) -> str:
     return f"**{_escape(prompt)}**\n\nCandidates, best first:\n\n{ranked}"
 
 
-def task_markdown(params: dict[str, Any], provenance: dict[str, Any]) -> str:
-    """The seven parameters of the paper with their values and the modality that taught each."""
+def task_markdown(
+    values: dict[str, Any], provenance: dict[str, Any], taught: dict[str, Any] | None = None
+) -> str:
+    """The seven parameters of the paper: the value the task would use, and who taught it
+    (``default`` for a value derived from the object's descriptor, nobody having taught it)."""
+    taught = values if taught is None else taught
     rows = ["| | parameter | value | taught by |", "|---|---|---|---|"]
     for name, symbol in PARAM_ROWS:
-        value = params.get(name)
-        modality = (provenance.get(name) or {}).get("modality", "") if value is not None else ""
+        value = values.get(name)
+        modality = (provenance.get(name) or {}).get("modality", "")
+        if value is not None and not modality:
+            modality = "default" if taught.get(name) is None or name not in provenance else ""
         rows.append(f"| {symbol} | {name} | {_short(value)} | {modality or '—'} |")
     return "\n".join(rows)
 
