@@ -9,6 +9,7 @@ import sys
 import numpy as np
 import pytest
 
+from studio.paths import SCENES_DIR
 from studio.robot import Command, run_to_completion
 from studio.task.plan import Execution, PickPlace, run_blocking
 
@@ -119,7 +120,7 @@ def other_cells():
 
     cells = {}
     for name in ("kitchen", "workshop", "office"):
-        s = load_scene(f"scenes/{name}.json")
+        s = load_scene(SCENES_DIR / f"{name}.json")
         cells[name] = (s, SimRobot(s))
     yield cells
     for _, r in cells.values():
