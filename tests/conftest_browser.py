@@ -47,6 +47,8 @@ class RunningStudio:
 
     app: Any
     server: viser.ViserServer
+    joint: Any = None
+    switch: Any = None
 
     @property
     def session(self) -> Any:
@@ -63,15 +65,16 @@ def running_studio(
 ) -> Iterator[RunningStudio]:
     from studio.scene import load_scene
     from studio.session import Session
-    from studio.ui.app import StudioApp
+    from studio.ui.modes import build_studio
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     session = Session(scene or load_scene())
-    app = StudioApp(session, server, autosave=autosave)
+    app, joint, switch = build_studio(session, server, autosave=autosave)
     app.start()
     try:
-        yield RunningStudio(app, server)
+        yield RunningStudio(app, server, joint, switch)
     finally:
+        joint.close()
         app.close()
         server.stop()
         session.robot.close()

@@ -148,3 +148,25 @@ def test_two_browsers_see_the_same_confirm_prompt():
         )
         for page in (page_a, page_b):
             page.get_by_role("button", name="Yes").wait_for(state="hidden", timeout=20_000)
+
+
+def test_switching_to_joint_action_and_back_in_the_page():
+    """The Mode switch: joint action runs, teach-in pauses with its task kept, and back."""
+    with running_studio() as studio, chromium() as ctx:
+        page, client = open_studio(ctx, studio)
+        s = studio.session
+        command_box(page).fill("pick the red cube")
+        page.get_by_role("button", name="Send").click()
+        wait_until(lambda: s.dialogue_state == "Confirm", 20, "a Confirm prompt")
+        page.get_by_role("button", name="Joint action").click()
+        wait_until(lambda: studio.joint.active, 20, "the joint-action mode")
+        assert studio.app.paused
+        t0 = studio.joint.state().time
+        wait_until(lambda: studio.joint.state().time > t0 + 1.0, 20, "the joint model to run")
+        page.get_by_role("button", name="Send").wait_for(state="hidden", timeout=20_000)
+        screenshot(page, "browser-joint-mode")
+        page.get_by_role("button", name="Teach-in").click()
+        wait_until(lambda: not studio.app.paused, 20, "teach-in again")
+        assert not studio.joint.active
+        assert s.dialogue_state == "Confirm" and s.highlighted == "red_cube"  # nothing lost
+        page.get_by_role("button", name="Yes").wait_for(timeout=20_000)

@@ -118,10 +118,8 @@ def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: boo
     """Start the session, server and studio (both modes); block until Ctrl-C."""
     import viser
 
-    from studio.joint.view import JointActionMode
     from studio.session import Session
-    from studio.ui.app import StudioApp
-    from studio.ui.modes import ModeSwitch
+    from studio.ui.modes import build_studio
 
     session = Session(scene, robot=robot)
     path = autosave or default_autosave(scene.name)
@@ -139,9 +137,7 @@ def serve(scene, host: str, port: int, autosave: Path | None, explicit_port: boo
         server.stop()
         print(f"studio serve: port {port} on {host} is already in use", file=sys.stderr)
         return 2
-    app = StudioApp(session, server, autosave=path)
-    joint = JointActionMode(server, scene)
-    ModeSwitch(server, app, joint)
+    app, joint, _ = build_studio(session, server, autosave=path)
     app.start()
     print(f"Teach-in Studio ({scene.name}) at {url_for(host, server.get_port())}", flush=True)
     print(f"autosaving the taught task to {path} (resume with --autosave {path})", flush=True)

@@ -39,3 +39,17 @@ class ModeSwitch:
             self.joint.deactivate()
             self.teach.resume()
         self.mode = mode
+
+
+def build_studio(session: Any, server: viser.ViserServer, autosave: Any = None, urdf: Any = None) -> tuple[Any, Any, ModeSwitch]:
+    """The whole studio on ``server``: the teach-in app, the joint-action mode and the switch.
+
+    ``studio serve`` and the browser tests build it the same way, so the tests
+    exercise what people get.
+    """
+    from studio.joint.view import JointActionMode
+    from studio.ui.app import StudioApp
+
+    app = StudioApp(session, server, autosave=autosave, urdf=urdf)
+    joint = JointActionMode(server, session.scene)
+    return app, joint, ModeSwitch(server, app, joint)
