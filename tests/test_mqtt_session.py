@@ -75,3 +75,36 @@ def test_robot_killed_mid_motion_keeps_the_task_and_carries_on(broker):
         if session is not None:
             session.robot.close()
         stop_process(proc)
+
+
+def test_studio_run_with_broker_flag(broker, tmp_path):
+    """`studio run SCRIPT --broker ... --cell ...`: the same script, the same result document."""
+    import subprocess
+    import sys
+
+    proc = robot_process(broker, "cellC")
+    try:
+        out = tmp_path / "result.json"
+        run = subprocess.run(
+            [sys.executable, "-m", "studio.cli", "run", str(SESSIONS / "paper_sentence.jsonl"),
+             "--broker", broker.url, "--cell", "cellC", "--result", str(out)],
+            capture_output=True, text=True, timeout=240,
+        )  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        doc = json.loads(out.read_text())
+        assert doc["state"] == "Done" and doc["execution"]["placed_in"] == "box"
+    finally:
+        stop_process(proc)
+
+
+def test_serve_and_run_with_no_robot_say_so_clearly(broker, tmp_path):
+    import subprocess
+    import sys
+
+    for args in (["serve", "--port", "0"], ["run", str(SESSIONS / "paper_sentence.jsonl")]):
+        proc = subprocess.run(
+            [sys.executable, "-m", "studio.cli", *args, "--broker", broker.url, "--cell", "nobody"],
+            capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        assert proc.returncode == 2, proc.stderr
+        assert "nobody" in proc.stderr and "Traceback" not in proc.stderr
