@@ -162,3 +162,25 @@ def test_too_wide_for_the_gripper_is_refused_before_moving(other_cells):
     out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, "notebook", "drawer")))
     assert out.status == "error" and "wide" in out.message
     assert np.allclose(robot.joints(), q, atol=1e-3)
+
+
+def _every_graspable():
+    from studio.grasp import can_grasp
+    from studio.scene import load_scene
+
+    for path in sorted(SCENES_DIR.glob("*.json")):
+        if path.stem == "workbench":  # covered object by object, container by container, above
+            continue
+        scene = load_scene(path)
+        containers = [t.id for t in scene.twins if t.container]
+        for i, t in enumerate(t for t in scene.graspable if can_grasp(t)):
+            yield pytest.param(path.stem, t.id, containers[i % len(containers)], id=f"{path.stem}-{t.id}")
+
+
+@pytest.mark.parametrize("cell, obj, dest", list(_every_graspable()))
+def test_every_graspable_twin_of_every_scene(other_cells, cell, obj, dest):
+    """Any shipped scene, any object the jaws can open around, into one of its containers."""
+    s, robot = other_cells[cell]
+    robot.reset()
+    out = run_blocking(robot, Execution(robot, s, PickPlace.with_defaults(s, obj, dest)))
+    assert out.status == "success", out.message
