@@ -119,9 +119,10 @@ def other_cells():
     from studio.sim.robot import SimRobot
 
     cells = {}
-    for name in ("kitchen", "workshop", "office"):
-        s = load_scene(SCENES_DIR / f"{name}.json")
-        cells[name] = (s, SimRobot(s))
+    for path in sorted(SCENES_DIR.glob("*.json")):
+        if path.stem != "workbench":
+            s = load_scene(path)
+            cells[path.stem] = (s, SimRobot(s))
     yield cells
     for _, r in cells.values():
         r.close()
