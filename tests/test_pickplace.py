@@ -146,14 +146,23 @@ def test_objects_of_other_cells(other_cells, cell, obj, dest):
     assert out.status == "success", out.message
 
 
-def test_an_obstacle_stops_the_arm_and_says_what_it_hit(other_cells):
-    """The glue stands under a shelf: the arm must stop at the shelf, not shove it or drop things."""
-    scene, robot = other_cells["workshop"]
-    robot.reset()
-    shelf = robot.object_pose("shelf").position
-    out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, "glue", "parts_bin")))
-    assert out.status == "error" and "shelf" in out.message
-    assert np.allclose(robot.object_pose("shelf").position, shelf, atol=1e-3)
+def test_an_obstacle_stops_the_arm_and_says_what_it_hit(write_scene, scene):
+    """A shelf right over the cube: the arm must stop at it, not shove it or drop things."""
+    from studio.scene import load_scene
+    from studio.sim.robot import SimRobot
+
+    doc = json.loads(scene.path.read_text())
+    doc["twins"].append({"id": "shelf", "name": "shelf", "shape": "box", "size": [0.3, 0.3, 0.02],
+                         "position": [0.55, -0.18, 0.16], "surface": True, "static": True})  # fmt: skip
+    cell = load_scene(write_scene(doc))
+    robot = SimRobot(cell)
+    try:
+        shelf = robot.object_pose("shelf").position
+        out = run_blocking(robot, Execution(robot, cell, PickPlace.with_defaults(cell, "red_cube", "box")))
+        assert out.status == "error" and "shelf" in out.message, out.message
+        assert np.allclose(robot.object_pose("shelf").position, shelf, atol=1e-3)
+    finally:
+        robot.close()
 
 
 def test_too_wide_for_the_gripper_is_refused_before_moving(other_cells):

@@ -274,19 +274,22 @@ class SimRobot:
 
         The planner knows no obstacles, so this is the safety net: the motion stops
         and says what it hit, instead of shoving on (or silently losing the object).
-        Pads may touch anything (grasping, placing); the held object may touch its
-        destination only in a guarded move.
+        The pads may brush things and press lightly (grasping, placing); the held
+        object may touch its destination only in a guarded move.
         """
         w = self.world
         fingers = set(w.finger_joints)
         for cp in w.contacts(w.robot):
             other = cp[2]
-            if other == w.robot or cp[3] in fingers:
+            if other == w.robot or (cmd.until_contact and cp[3] in fingers):
                 continue
             tid = w.body_to_id.get(other)
             if tid is None or tid == self._held or tid == cmd.watch_held:
                 continue
-            if cp[8] < -0.002 or cp[9] > 1.0:  # penetrating, or pressing with more than 1 N
+            # the pads may brush things (a flat object's table, the object they close on);
+            # any other link touching, or the pads ramming, is a collision
+            depth, force = (0.006, 25.0) if cp[3] in fingers else (0.002, 1.0)
+            if cp[8] < -depth or cp[9] > force:
                 return w.bodies[tid].twin.name
         if self._held and not (cmd.linear or cmd.until_contact):  # in transit it touches nothing
             for cp in w.contacts(w.bodies[self._held].body):
