@@ -32,6 +32,13 @@ pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 SENTENCE = "robot, could you pick this and place it inside the box"
 
 
+def send(page, session, text: str, state: str = "Confirm") -> None:
+    """Type into Command, press Send, wait for the dialogue to reach ``state``."""
+    command_box(page).fill(text)
+    page.get_by_role("button", name="Send").click()
+    wait_until(lambda: session.dialogue_state == state, 20, f"the dialogue in {state}")
+
+
 def click_twin(page, client, session, twin_id: str) -> None:
     """Click the twin's top centre in the canvas, projected with the browser's own camera."""
     twin = session.scene.twin(twin_id)
@@ -113,9 +120,7 @@ def test_export_downloads_a_valid_taught_task(tmp_path):
     with running_studio() as studio, chromium() as ctx:
         page, _client = open_studio(ctx, studio)
         s = studio.session
-        command_box(page).fill("pick the red cube and place it in the box")
-        page.get_by_role("button", name="Send").click()
-        wait_until(lambda: s.dialogue_state == "Confirm", 20, "Confirm")
+        send(page, s, "pick the red cube and place it in the box")
         answer_yes_until_execute(page, s)
         wait_until(lambda: s.export_task_json() is not None, 20, "a taught task")
         page.get_by_text("Files", exact=True).click()
@@ -155,9 +160,7 @@ def test_switching_to_joint_action_and_back_in_the_page():
     with running_studio() as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
         s = studio.session
-        command_box(page).fill("pick the red cube")
-        page.get_by_role("button", name="Send").click()
-        wait_until(lambda: s.dialogue_state == "Confirm", 20, "a Confirm prompt")
+        send(page, s, "pick the red cube")
         page.get_by_role("button", name="Joint action").click()
         wait_until(lambda: studio.joint.active, 20, "the joint-action mode")
         assert studio.app.paused
