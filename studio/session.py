@@ -129,6 +129,7 @@ class Session:
         self._after_drop = False
         self._choices: tuple[Any, ...] = ()
         self._offline = False
+        self.completed_tasks: list[dict[str, Any]] = []
         #: the modality each parameter of the input being handled came by (for provenance)
         self._pending_prov: dict[Param, Modality] = {}
         self._prov_hint: dict[Param, Modality] = {}
@@ -375,7 +376,11 @@ class Session:
 
     def save_autosave(self, path: str | Path) -> None:
         """Write the taught task atomically (tmp file then rename): a crash loses nothing."""
-        doc = {"memory": {p.value: _json_value(p, v) for p, v in self.state.memory.items()}, "provenance": self.provenance_json()}
+        doc = {
+            "memory": {p.value: _json_value(p, v) for p, v in self.state.memory.items()},
+            "provenance": self.provenance_json(),
+            "completed_tasks": self.completed_tasks,
+        }
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_text(json.dumps(doc, indent=2))
@@ -390,7 +395,9 @@ class Session:
         except (OSError, ValueError, KeyError, TypeError):
             return False
         memory = {p: v for p, v in memory.items() if self._valid_value(p, v)}
+        completed = doc.get("completed_tasks", [])
         with self.lock:
+            self.completed_tasks = list(completed) if isinstance(completed, list) else []
             self.state = model.from_memory(memory, self._defaults)
             self.provenance = {p: v for p, v in prov.items() if p in memory}
             self._changed()
@@ -399,6 +406,12 @@ class Session:
     # ===== understanding -> parameters ============================================
     def _handle(self, u: Understanding, modality: Modality, gesture: _Gesture | None) -> None:
         intent = u.intent
+        if self.state.phase is model.Phase.DONE and intent in ("teach", "reject") and (u.object or u.destination):
+            self._new_task()
+        if self.state.phase is model.Phase.DONE and intent == "execute":
+            self._say("That task is done. Tell me the next one, or say 'start over'.")
+            self._changed()
+            return
         if intent == "confirm":
             self._answer(True, modality, self._params_from(u, gesture, modality) or None)
         elif intent == "reject":
@@ -606,6 +619,19 @@ class Session:
         hover = Pose((target[0], target[1], target[2] + HOVER), DOWN_WXYZ)
         if self.robot.reachable(hover):  # type: ignore[union-attr]
             self._approach_cid = self.robot.submit(Command("move", pose=hover, speed=0.8))  # type: ignore[union-attr]
+
+    def _new_task(self) -> None:
+        """After a task is done, new words about an object or destination begin the next task.
+
+        The finished one is kept in ``completed_tasks`` (and in the autosave).
+        """
+        done = self.export_task_json()
+        if done is not None:
+            self.completed_tasks.append(done)
+        self.state = model.reset(self._defaults)
+        self.provenance.clear()
+        self._prov_hint.clear()
+        self.execution_outcome = None
 
     def _execute(self) -> None:
         if self.execution is not None:

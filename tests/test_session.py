@@ -215,3 +215,18 @@ def test_provenance_of_a_destination_that_rode_along(session):
     assert prov["object"]["modality"] == "pointing"
     assert prov["destination"]["modality"] == "typed"
     assert "pregrasp" not in prov  # a default, not taught
+
+
+def test_a_second_task_after_done_keeps_the_first(session, tmp_path):
+    play(session, parse_script(SCRIPT))
+    assert session.dialogue_state == "Done"
+    session.say("now put the blue cube in the tray")
+    assert session.dialogue_state == "Confirm" and session.highlighted == "blue_cube"
+    assert session.completed_tasks[0]["parameters"]["object"]["value"] == "red_cube"
+    session.save_autosave(tmp_path / "a.json")
+    again = Session(session.scene)
+    try:
+        assert again.load_autosave(tmp_path / "a.json")
+        assert again.completed_tasks == session.completed_tasks
+    finally:
+        again.robot.close()
