@@ -230,3 +230,10 @@ def test_a_second_task_after_done_keeps_the_first(session, tmp_path):
         assert again.completed_tasks == session.completed_tasks
     finally:
         again.robot.close()
+
+
+@pytest.mark.parametrize("text, reply", [("thanks!", "welcome"), ("hello robot", "Hello"), ("qwerty uiop", "didn't understand")])
+def test_small_talk_gets_a_fitting_reply(session, text, reply):
+    session.say(text)
+    assert reply in session.transcript[-1].text
+    assert not session.state.memory

@@ -69,7 +69,17 @@ def ready(scene: Scene, memory: Mapping[str, Any]) -> str:
     return f"I'll pick up {describe(scene, obj)} and {verb} {preposition(scene, dest)} {describe(scene, dest)}. Say go when you're ready."
 
 
+_THANKS = ("thank", "thanks", "thx", "cheers", "danke", "merci", "gracias")
+_GREETINGS = ("hello", "hi", "hey", "good morning", "good afternoon", "hallo")
+
+
 def not_understood(text: str) -> str:
-    if not text.strip():
+    """A polite answer to what carries no task: nothing, thanks, a greeting, or nonsense."""
+    words = text.lower().strip(" !.?,")
+    if not words:
         return "I didn't catch anything. Say 'help' to hear what I understand."
+    if any(words.startswith(t) for t in _THANKS):
+        return "You're welcome!"
+    if words in _GREETINGS or any(words.startswith(g + " ") for g in _GREETINGS) and len(words.split()) <= 3:
+        return "Hello! Tell me what to pick and where to put it, or say 'help'."
     return "Sorry, I didn't understand that. Say 'help' to hear what I understand."
