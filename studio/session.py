@@ -508,7 +508,7 @@ class Session:
             if dests and self.scene.twin(dests[0]).container:
                 return dests[0]
             if hit is not None and self.scene.has(hit[0]) and self.scene.twin(hit[0]).surface:
-                return SurfacePoint.from_world(self._twin_now(hit[0]), hit[1])
+                return self._surface_point(hit[0], hit[1])
             return dests[0] if dests else None
         ids = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).is_destination]
         if not ids:
@@ -527,7 +527,7 @@ class Session:
         x, y = spot_beside(self.robot, self.scene, self.scene.twin(landmark_id), obj)  # type: ignore[arg-type]
         surface = self._twin_now(surface_id)
         top = surface.position[2] + self.scene.twin(surface_id).size[2] / 2
-        return SurfacePoint.from_world(self.scene.twin(surface_id), (x, y, top))
+        return self._surface_point(surface_id, (x, y, top))
 
     def _current_pose_as(self, label: str) -> dict[Param, Any]:
         """'This is the pregrasp': the arm's current TCP pose, relative to the object."""
@@ -755,7 +755,7 @@ class Session:
             local = tcp.relative_to(self._twin_now(t.id)).position
             inside = abs(local[0]) < t.size[0] / 2 and abs(local[1]) < t.size[1] / 2
             if inside and 0 < local[2] - t.size[2] / 2 < 0.35:
-                return t.id if t.container else SurfacePoint.from_world(self._twin_now(t.id), (x, y, self._twin_now(t.id).position[2] + t.size[2] / 2))
+                return t.id if t.container else self._surface_point(t.id, (x, y, self._twin_now(t.id).position[2] + t.size[2] / 2))
         return None
 
     # ===== pointing and fusion ====================================================
@@ -875,6 +875,11 @@ class Session:
         twin_id = _twin_of(dest)
         p = self._twin_now(twin_id).position
         return (p[0], p[1], p[2] + self.scene.twin(twin_id).size[2] / 2)
+
+    def _surface_point(self, twin_id: str, xyz: Any) -> SurfacePoint:
+        """A place on a surface, kept in the surface's frame (its pose now, not the file's)."""
+        local = Pose(tuple(float(c) for c in xyz)).relative_to(self._twin_now(twin_id))  # type: ignore[arg-type]
+        return SurfacePoint(twin_id, local.position)
 
     def _valid_value(self, p: Param, v: Any) -> bool:
         if p is Param.O:
