@@ -110,6 +110,16 @@ def lifted(grasp: Pose, lift_m: float) -> Pose:
     return grasp.translated(dz=float(lift_m))
 
 
+def fits_in(obj: Twin, container: Twin, margin: float = 0.01) -> bool:
+    """Whether ``obj``'s footprint fits inside ``container``'s walls (turned as needed)."""
+    a, b = sorted(obj.size[:2], reverse=True)
+    inner = [s - 2 * container.wall - margin for s in container.size[:2]]
+    if container.shape == "cylinder":
+        return math.hypot(a, b) <= inner[0]
+    big, small = sorted(inner, reverse=True)
+    return a <= big and b <= small
+
+
 def default_force(twin: Twin) -> float:
     """Closing force in newtons: ~10 g of grip per gram of object (friction ~1 on both pads).
 

@@ -29,7 +29,7 @@ from typing import Any
 from studio.dialogue import replies
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
 from studio.dialogue.pointing import PointingResult, resolve_ray
-from studio.grasp import default_grasp, lifted
+from studio.grasp import default_grasp, fits_in, lifted
 from studio.pose import DOWN_WXYZ, Pose
 from studio.robot import Command, Robot, RobotState, RobotUnavailable
 from studio.scene import Scene
@@ -640,13 +640,24 @@ class Session:
         if not model.ready(self.state):
             self._say("I can't start yet. " + self._next_question())
             return
-        self.state, _ = model.execute(self.state)
         task = self._pick_place()
+        warning = self._fit_warning(task)
+        self.state, _ = model.execute(self.state)
         self.execution = Execution(self.robot, self.scene, task, on_step=self._on_step)  # type: ignore[arg-type]
         self.execution_outcome = None
         self._after_drop = False
         self.execution.start()
-        self._say("Executing.")
+        self._say(warning + "Executing.")
+
+    def _fit_warning(self, task: PickPlace) -> str:
+        """Say so when the object is too big for the container (the robot still tries)."""
+        dest = task.destination.twin
+        if not (self.scene.has(dest) and self.scene.twin(dest).container and self.scene.has(task.object)):
+            return ""
+        obj, box = self.scene.twin(task.object), self.scene.twin(dest)
+        if fits_in(obj, box):
+            return ""
+        return f"{replies.describe(self.scene, obj.id).capitalize()} may not fit in {replies.describe(self.scene, dest)}; I'll try. "
 
     def _pick_place(self) -> PickPlace:
         v = {p: model.value(self.state, p) for p in model.ORDER}

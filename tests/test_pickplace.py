@@ -165,6 +165,17 @@ def test_an_obstacle_stops_the_arm_and_says_what_it_hit(write_scene, scene):
         robot.close()
 
 
+def test_an_object_on_a_rim_is_not_in_the_container(other_cells):
+    """The 16 cm stapler cannot go into an 8 cm pen pot: it must not count as 'in' it."""
+    from studio.grasp import fits_in
+
+    scene, robot = other_cells["office"]
+    assert not fits_in(scene.twin("stapler"), scene.twin("pen_holder"))
+    robot.reset()
+    out = run_blocking(robot, Execution(robot, scene, PickPlace.with_defaults(scene, "stapler", "pen_holder")))
+    assert out.status != "success" and out.placed_in != "pen_holder"
+
+
 def test_too_wide_for_the_gripper_is_refused_before_moving(other_cells):
     scene, robot = other_cells["office"]
     robot.reset()
@@ -175,16 +186,17 @@ def test_too_wide_for_the_gripper_is_refused_before_moving(other_cells):
 
 
 def _every_graspable():
-    from studio.grasp import can_grasp
+    from studio.grasp import can_grasp, fits_in
     from studio.scene import load_scene
 
     for path in sorted(SCENES_DIR.glob("*.json")):
         if path.stem == "workbench":  # covered object by object, container by container, above
             continue
         scene = load_scene(path)
-        containers = [t.id for t in scene.twins if t.container]
+        containers = [t for t in scene.twins if t.container]
         for i, t in enumerate(t for t in scene.graspable if can_grasp(t)):
-            yield pytest.param(path.stem, t.id, containers[i % len(containers)], id=f"{path.stem}-{t.id}")
+            fitting = [c.id for c in containers if fits_in(t, c)]
+            yield pytest.param(path.stem, t.id, fitting[i % len(fitting)], id=f"{path.stem}-{t.id}")
 
 
 @pytest.mark.parametrize("cell, obj, dest", list(_every_graspable()))

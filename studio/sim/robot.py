@@ -379,17 +379,22 @@ def interpolate_poses(start: Pose, end: Pose, n: int) -> list[Pose]:
 
 
 def resting_place(world: World, twin_id: str) -> str | None:
-    """The container the object is inside (footprint and height), else the surface it touches."""
+    """The container the object is in (bottom below the rim, inside the walls), else
+    the surface it touches. Lying *on* a container's rim is not "in" it."""
     pose = world.twin_pose(twin_id)
-    x, y, z = pose.position
+    obj = world.bodies[twin_id].twin
     for tb in world.bodies.values():
         t = tb.twin
         if not t.container or t.id == twin_id:
             continue
-        cp = world.twin_pose(t.id)
-        local = cp.inverse().compose(Pose((x, y, z))).position
-        hx, hy = t.size[0] / 2, t.size[1] / 2
-        if abs(local[0]) < hx and abs(local[1]) < hy and -t.size[2] / 2 - 0.01 < local[2] < t.size[2] / 2 + 0.05:
+        local = pose.relative_to(world.twin_pose(t.id)).position
+        rim = t.size[2] / 2
+        bottom = local[2] - obj.size[2] / 2
+        if t.shape == "cylinder":
+            inside = math.hypot(local[0], local[1]) < t.size[0] / 2 - t.wall
+        else:
+            inside = abs(local[0]) < t.size[0] / 2 - t.wall and abs(local[1]) < t.size[1] / 2 - t.wall
+        if inside and -rim - 0.01 < bottom < rim - 0.002:
             return t.id
     body = world.bodies[twin_id].body
     for cp in world.contacts(body):

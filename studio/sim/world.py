@@ -115,7 +115,7 @@ class World:
         if t.shape == "mesh" and t.mesh and t.mesh.lower().endswith(".urdf"):
             return self._add_urdf_twin(t)
         c = self.client
-        if t.container and t.shape == "box":
+        if t.container and t.shape in ("box", "cylinder"):
             col, vis = self._open_box_shapes(t)
         else:
             col, vis = self._primitive_shapes(t)
@@ -148,10 +148,19 @@ class World:
     def _open_box_shapes(self, t: Twin) -> tuple[int, int]:
         """An open box: a floor and four walls, as one compound body."""
         c = self.client
-        halves, offsets = open_box_parts(t.size, t.wall)
+        if t.shape == "cylinder":
+            halves, offsets, turns = open_cylinder_parts(t.size, t.wall)
+        else:
+            halves, offsets = open_box_parts(t.size, t.wall)
+            turns = [[0.0, 0.0, 0.0, 1.0]] * len(halves)
         n = len(halves)
-        col = c.createCollisionShapeArray([pb.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=offsets)
-        vis = c.createVisualShapeArray([pb.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=offsets, rgbaColors=[color_rgba(t.color)] * n)
+        col = c.createCollisionShapeArray(
+            [pb.GEOM_BOX] * n, halfExtents=halves, collisionFramePositions=offsets, collisionFrameOrientations=turns
+        )
+        vis = c.createVisualShapeArray(
+            [pb.GEOM_BOX] * n, halfExtents=halves, visualFramePositions=offsets, visualFrameOrientations=turns,
+            rgbaColors=[color_rgba(t.color)] * n,
+        )  # fmt: skip
         return col, vis
 
     def _add_urdf_twin(self, t: Twin) -> TwinBody:
@@ -241,6 +250,27 @@ def open_box_parts(size: tuple[float, float, float], wall: float) -> tuple[list[
     halves = [[hx, hy, hw], [hw, hy, hz], [hw, hy, hz], [hx, hw, hz], [hx, hw, hz]]
     offsets = [[0, 0, -hz + hw], [hx - hw, 0, 0], [-hx + hw, 0, 0], [0, hy - hw, 0], [0, -hy + hw, 0]]
     return halves, offsets
+
+
+def open_cylinder_parts(
+    size: tuple[float, float, float], wall: float, segments: int = 12
+) -> tuple[list[list[float]], list[list[float]], list[list[float]]]:
+    """An open round container (a pen pot, a bin): a square floor and a ring of wall staves.
+
+    Half extents, centre offsets and xyzw orientations of each box part. At most 15
+    staves: pybullet's createVisualShapeArray crashes the process beyond 16 parts.
+    """
+    r, h = size[0] / 2, size[2]
+    stave = 2 * r * math.tan(math.pi / segments) / 2 + wall / 2  # half width, overlapping a little
+    halves = [[r / math.sqrt(2), r / math.sqrt(2), wall / 2]]
+    offsets = [[0.0, 0.0, -h / 2 + wall / 2]]
+    turns = [[0.0, 0.0, 0.0, 1.0]]
+    for k in range(segments):
+        a = 2 * math.pi * k / segments
+        halves.append([wall / 2, stave, h / 2])
+        offsets.append([(r - wall / 2) * math.cos(a), (r - wall / 2) * math.sin(a), 0.0])
+        turns.append([0.0, 0.0, math.sin(a / 2), math.cos(a / 2)])
+    return halves, offsets, turns
 
 
 _COLORS = {

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from studio.grasp import MAX_GRASP_WIDTH, default_force, default_grasp, grasp_width
+from studio.grasp import MAX_GRASP_WIDTH, PAD_REACH, default_force, default_grasp, grasp_width
 from studio.pose import Pose
 from studio.robot import Command, CommandResult, Robot
 from studio.scene import Scene, Twin
@@ -28,6 +28,7 @@ RIM_CLEARANCE = 0.05  # object bottom above a container's rim when carried in / 
 SURFACE_CLEARANCE = 0.08
 RETREAT = 0.12
 CARRY_CLEARANCE = 0.05
+PALM_CLEARANCE = 0.015  # the palm's bottom this far above a container's rim at the lowest
 MAX_CARRY_HEIGHT = 0.65
 HANDOVER_DISTANCE = 0.9
 HANDOVER_HEIGHT = 0.35
@@ -160,6 +161,11 @@ def destination_poses(robot: Robot, scene: Scene, task: PickPlace, obj: Twin, ob
     resting = Pose((xy[0], xy[1], floor + obj.size[2] / 2 + 0.002), obj_pose.wxyz)
     place_tcp = resting.compose(task.grasp)
     above = place_tcp.translated(dz=lift)
+    if target.container:
+        # a deep container: the palm stays above the rim, the object is let go from there
+        lowest = top - PAD_REACH + PALM_CLEARANCE
+        if place_tcp.position[2] < lowest:
+            place_tcp = Pose((*place_tcp.position[:2], lowest), place_tcp.wxyz)
     return above, (above if task.release == "drop" else place_tcp)
 
 

@@ -23,7 +23,7 @@ from viser.extras import ViserUrdf
 from studio.pose import Pose
 from studio.robot import RobotState
 from studio.scene import Scene, Twin, resolve_mesh
-from studio.sim.world import color_rgba, open_box_parts
+from studio.sim.world import color_rgba, open_box_parts, open_cylinder_parts
 from studio.ui.robot_pose import RobotPoser
 
 #: Moves smaller than this (metres / radians) are not sent to the browsers.
@@ -239,6 +239,13 @@ def twin_parts(t: Twin, base_dir: Path) -> list[tuple[str, dict]]:
             ("box", {"dimensions": tuple(2 * h for h in half), "position": tuple(off)})
             for half, off in zip(halves, offsets, strict=True)
         ]
+    if t.container and t.shape == "cylinder":  # an open pot: drawn as the simulation builds it
+        halves, offsets, turns = open_cylinder_parts(t.size, t.wall)
+        return [
+            ("box", {"dimensions": tuple(2 * h for h in half), "position": tuple(off),
+                     "wxyz": (q[3], q[0], q[1], q[2])})
+            for half, off, q in zip(halves, offsets, turns, strict=True)
+        ]  # fmt: skip
     if t.shape == "cylinder":
         return [("cylinder", {"radius": t.size[0] / 2, "height": t.size[2]})]
     if t.shape == "sphere":
