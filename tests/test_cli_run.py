@@ -73,6 +73,7 @@ def test_statechart_of_the_taught_task(taught):
         ('{"say": "go", "t": -1}', "'t'"),
         ('{"jump": 1}', "unknown key"),
         ('{"say": "a", "confirm": true}', "exactly one"),
+        ('{"say": "go", "t": 1e308}', "'t'"),
     ],
 )
 def test_malformed_line_names_its_number(tmp_path, line, problem):
@@ -108,3 +109,11 @@ def test_replay_after_moving_the_destination_too(taught):
 def test_replay_rejects_a_bad_move(taught):
     proc = studio("replay", str(taught / "task.json"), "--move", "banana=1,2")
     assert proc.returncode == 2 and "banana" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_times_going_backwards_and_unknown_ids_are_script_errors(tmp_path):
+    with pytest.raises(ScriptError, match="line 2: 't' 1 is earlier than line 1"):
+        parse_script('{"say": "a", "t": 5}\n{"say": "b", "t": 1}')
+    script = write_lines(tmp_path / "ids.jsonl", ['{"say": "pick this"}', '{"point": "unicorn"}'])
+    proc = studio("run", str(script))
+    assert proc.returncode == 2 and "line 2" in proc.stderr and "unicorn" in proc.stderr and "red_cube" in proc.stderr

@@ -47,14 +47,30 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cell", default="cell1", metavar="NAME", help="the robot cell on the broker (with --broker)")
 
 
+MAX_T = 3600.0
+
+
 def parse_script(text: str) -> list[Event]:
-    """Every line checked before anything runs."""
-    events = []
+    """Every line checked before anything runs; times must not go backwards."""
+    events: list[Event] = []
+    last_t, last_line = 0.0, 0
     for n, raw in enumerate(text.splitlines(), start=1):
         if not raw.strip():
             continue
-        events.append(parse_line(raw, n))
+        ev = parse_line(raw, n)
+        if ev.t is not None:
+            if ev.t < last_t:
+                raise ScriptError(f"line {n}: 't' {ev.t:g} is earlier than line {last_line}'s {last_t:g}")
+            last_t, last_line = ev.t, n
+        events.append(ev)
     return events
+
+
+def check_ids(events: list[Event], known: tuple[str, ...]) -> None:
+    """Pointing at a twin id the scene does not have is a script error, found before running."""
+    for ev in events:
+        if ev.kind == "point" and isinstance(ev.value, str) and ev.value not in known:
+            raise ScriptError(f"line {ev.line}: no twin '{ev.value}' in this scene; known: {', '.join(known)}")
 
 
 def parse_line(raw: str, n: int) -> Event:
@@ -72,8 +88,8 @@ def parse_line(raw: str, n: int) -> Event:
         raise ScriptError(f"line {n}: needs exactly one of {', '.join(EVENT_KEYS)}")
     kind = kinds[0]
     t = obj.get("t")
-    if t is not None and (not _number(t) or t < 0):
-        raise ScriptError(f"line {n}: 't' must be a non-negative number of seconds")
+    if t is not None and (not _number(t) or t < 0 or t > MAX_T):
+        raise ScriptError(f"line {n}: 't' must be a number of seconds from 0 to {MAX_T:g}")
     return Event(n, kind, _check_value(kind, obj[kind], n), None if t is None else float(t))
 
 
@@ -167,6 +183,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"error: {args.script}: {exc}", file=sys.stderr)
         return 2
     scene = load_scene_or_exit(args.scene)
+    try:
+        check_ids(events, scene.ids)
+    except ScriptError as exc:
+        print(f"error: {args.script}: {exc}", file=sys.stderr)
+        return 2
     robot = None
     if args.broker:
         from studio.remote.client import connect_robot
