@@ -22,14 +22,14 @@ import math
 import os
 import threading
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from studio.dialogue import replies
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
 from studio.dialogue.pointing import PointingResult, resolve_ray
-from studio.grasp import default_grasp, fits_in, lifted
+from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, fits_in, grasp_width, lifted
 from studio.pose import DOWN_WXYZ, Pose
 from studio.robot import Command, Robot, RobotState, RobotUnavailable
 from studio.scene import Scene
@@ -46,6 +46,7 @@ from studio.task.taskfile import (
     task_from_json,
 )
 
+MAX_FORCE = 200.0  # newtons: what the gripper's motors can give
 HOVER = 0.15  # metres above a candidate's top while asking to confirm it
 GUIDE_NEAR = 0.04  # the TCP this close to an object's grasp point counts as "guided onto it"
 PARAM_NAMES = ("object", "destination", "release", "force", "pregrasp", "grasp", "postgrasp")
@@ -133,6 +134,7 @@ class Session:
         #: the modality each parameter of the input being handled came by (for provenance)
         self._pending_prov: dict[Param, Modality] = {}
         self._prov_hint: dict[Param, Modality] = {}
+        self._explained = False
         self.prompt = replies.request("object")
 
     # ===== inputs ==================================================================
@@ -438,6 +440,8 @@ class Session:
             params = self._params_from(u, gesture, modality)
             if params:
                 self._give(params, modality)
+            elif self._explained:
+                pass  # the reason was already said
             elif u.object is not None or u.destination is not None:
                 self._say(self._ungroundable_text(u))
             else:
@@ -452,8 +456,17 @@ class Session:
         """Language slots, fused with pointing, as task-model parameters; provenance noted."""
         params: dict[Param, Any] = {}
         self._pending_prov = {}
+        self._explained = False  # set when a reply already said why a reference was not used
         pointed = list(gesture.result.candidates) if gesture else []
         obj_ids = self._ground(u.object, pointed, graspable=True)
+        too_wide = [i for i in obj_ids if not can_grasp(self.scene.twin(i))]
+        if too_wide and len(too_wide) == len(obj_ids):
+            t = self.scene.twin(too_wide[0])
+            self._say(f"{replies.describe(self.scene, t.id).capitalize()} is {grasp_width(t) * 100:.0f} cm wide; "
+                      f"my gripper opens only {MAX_GRASP_WIDTH * 100:.0f} cm.")  # fmt: skip
+            self._explained = True
+            obj_ids = ()
+        obj_ids = tuple(i for i in obj_ids if i not in too_wide)
         if obj_ids:
             params[Param.O] = model.Candidates(obj_ids) if len(obj_ids) > 1 else obj_ids[0]
             self._pending_prov[Param.O] = Modality.POINTING if (u.object and u.object.deictic) else modality
@@ -464,7 +477,9 @@ class Session:
         if u.release:
             params[Param.R] = u.release
         if u.force is not None and u.force > 0:
-            params[Param.F] = float(min(u.force, 200.0))
+            params[Param.F] = float(min(u.force, MAX_FORCE))
+            if u.force > MAX_FORCE:
+                self._say(f"The most I can grip with is {MAX_FORCE:.0f} N; I'll use that.")
         obj_for_poses = _twin_of(params.get(Param.O)) if Param.O in params and not isinstance(params[Param.O], model.Candidates) else self.state.memory.get(Param.O)
         if (u.approach or u.lift) and isinstance(obj_for_poses, str) and self.scene.has(obj_for_poses):
             g = default_grasp(self.scene.twin(obj_for_poses), u.approach or "above", self.scene.robot_base.position[:2])
@@ -637,6 +652,9 @@ class Session:
         if self.execution is not None:
             self._say("I'm already on it.")
             return
+        if self.state.candidate is not None:
+            self._say("First, please answer: " + self._next_question())
+            return
         if not model.ready(self.state):
             self._say("I can't start yet. " + self._next_question())
             return
@@ -727,28 +745,29 @@ class Session:
 
     # ===== guiding ================================================================
     def _guided_onto(self, tcp: Pose) -> None:
-        """Guiding the arm onto an object or destination teaches it, without Confirm."""
-        if self.state.phase is not model.Phase.TEACH or self.state.candidate is not None:
-            return
-        if Param.O not in self.state.confirmed:
-            obj = self._object_under(tcp)
-            if obj is not None:
-                self._pending_prov = {Param.O: Modality.GUIDING}
-                self._give({Param.O: obj}, Modality.GUIDING, guided=True)
-                self._say(f"Got it: {replies.describe(self.scene, obj)} (guided).")
-                self._after_guided()
-            return
-        if Param.D not in self.state.confirmed:
-            dest = self._destination_under(tcp, containers_only=True)
-            if dest is not None:
-                self._pending_prov = {Param.D: Modality.GUIDING}
-                self._give({Param.D: dest}, Modality.GUIDING, guided=True)
-                self._say(f"Got it: {replies.describe(self.scene, dest)} (guided).")
-                self._after_guided()
+        """Guiding the arm onto an object or destination teaches it, without Confirm.
 
-    def _after_guided(self) -> None:
-        if model.ready(self.state):
-            self._say(replies.ready(self.scene, self._memory_names()))
+        Also while a candidate waits for Confirm: guiding onto it accepts it, guiding
+        onto another one replaces it (the paper's dashed, confirmation-free edges).
+        """
+        if self.state.phase is not model.Phase.TEACH:
+            return
+        c = self.state.candidate
+        for param, found in ((Param.O, self._object_under), (Param.D, self._container_under)):
+            if param in self.state.confirmed or (c is not None and c.param is not param):
+                continue
+            target = found(tcp)
+            if target is None:
+                continue
+            self._say(f"Got it: {replies.describe(self.scene, target)} (guided).")
+            if c is not None:
+                self.state = replace(self.state, candidate=None, arm=model.Arm.P_c)
+            self._pending_prov = {param: Modality.GUIDING}
+            self._give({param: target}, Modality.GUIDING, guided=True)
+            return
+
+    def _container_under(self, tcp: Pose) -> Any:
+        return self._destination_under(tcp, containers_only=True)
 
     def _object_under(self, tcp: Pose) -> str | None:
         for t in self.scene.graspable:
@@ -815,7 +834,6 @@ class Session:
         ref = u.object
         if ref is None or not getattr(ref, "anaphoric", False):
             return u
-        from dataclasses import replace
 
         if Param.O in self.state.memory or self.state.candidate is not None:
             return replace(u, object=None)
@@ -925,6 +943,14 @@ class Session:
         ref = u.object or u.destination
         if ref is not None and ref.deictic:
             return "Which one do you mean? Please point at it."
+        if u.destination is not None and u.destination.candidates and u.destination.candidates[0] != "person":
+            named = replies.describe(self.scene, u.destination.candidates[0])
+            options = ", ".join(replies.describe(self.scene, t.id) for t in self.scene.destinations)
+            return f"{named.capitalize()} isn't something I can put things in or on; I can use {options}."
+        if u.object is not None:
+            named = [t for t in self.scene.twins if not t.graspable and any(n in u.object.text.lower() for n in t.nouns)]
+            if named:
+                return f"I can't pick up {replies.describe(self.scene, named[0].id)}. " + self._next_question()
         return f"I don't see '{ref.text if ref else u.text}' here. " + self._next_question()
 
     def _say(self, text: str) -> None:
@@ -1000,12 +1026,8 @@ def _is_vec3(v: Any) -> bool:
 
 def _back_to_teach(state: model.TaskState) -> model.TaskState:
     """After a failed or stopped execution: keep everything taught, teach phase, arm unknown (P_1)."""
-    from dataclasses import replace
-
     return replace(state, phase=model.Phase.TEACH, done=tuple(p for p in model.ORDER if p in state.confirmed), arm=model.Arm.P_1, gripper=model.Gripper.OPEN, candidate=None)
 
 
 def _mark_done(state: model.TaskState) -> model.TaskState:
-    from dataclasses import replace
-
     return replace(state, phase=model.Phase.DONE)

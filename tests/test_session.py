@@ -237,3 +237,36 @@ def test_small_talk_gets_a_fitting_reply(session, text, reply):
     session.say(text)
     assert reply in session.transcript[-1].text
     assert not session.state.memory
+
+
+def test_replies_say_why_a_reference_was_not_used(session):
+    session.say("pick up the box")
+    assert "can't pick up the box" in session.transcript[-1].text
+    session.say("pick the red cube")
+    session.confirm(True)
+    session.say("put it on the blue cube")
+    assert "isn't something I can put things in or on" in session.transcript[-1].text
+    session.say("grip it with 500 newtons")
+    assert any("most I can grip" in t.text for t in session.transcript[-2:])
+    assert session.state.memory[Param.F] == 200.0
+
+
+def test_an_object_too_wide_for_the_jaws_is_not_taught():
+    from studio.paths import SCENES_DIR
+    from studio.scene import load_scene
+
+    s = Session(load_scene(SCENES_DIR / "office.json"))
+    try:
+        s.say("pick up the notebook")
+        assert "15 cm wide" in s.transcript[-1].text and s.transcript[-2].who == "user"
+        assert Param.O not in s.state.memory and s.state.candidate is None
+    finally:
+        s.robot.close()
+
+
+def test_go_while_a_candidate_waits_asks_for_the_answer(session):
+    session.say("give me the red ball")
+    session.confirm(True)
+    session.say("go")
+    assert session.transcript[-1].text.startswith("First, please answer")
+    assert session.execution is None
