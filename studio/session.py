@@ -664,8 +664,12 @@ class Session:
         self.execution = Execution(self.robot, self.scene, task, on_step=self._on_step)  # type: ignore[arg-type]
         self.execution_outcome = None
         self._after_drop = False
+        resuming = self.robot.state().held == task.object  # type: ignore[union-attr]
         self.execution.start()
-        self._say(warning + "Executing.")
+        if resuming:
+            self._say(warning + f"I'm still holding {replies.describe(self.scene, task.object)}; carrying on.")
+        else:
+            self._say(warning + "Executing.")
 
     def _fit_warning(self, task: PickPlace) -> str:
         """Say so when the object is too big for the container (the robot still tries)."""

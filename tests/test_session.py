@@ -270,3 +270,17 @@ def test_go_while_a_candidate_waits_asks_for_the_answer(session):
     session.say("go")
     assert session.transcript[-1].text.startswith("First, please answer")
     assert session.execution is None
+
+
+def test_go_after_a_stop_while_carrying_carries_on(session):
+    play(session, parse_script("\n".join(SCRIPT.splitlines()[:4])))
+    session.say("go")
+    while not (session.execution and session.execution.arm == "P_post"):
+        session.advance(1 / 30)
+    session.say("stop")
+    assert session.robot.held_object() == "red_cube"
+    session.say("go")
+    assert "still holding" in session.transcript[-1].text
+    settle(session, 60)
+    assert session.execution_outcome["status"] == "success"
+    assert session.robot.resting_in("red_cube") == "box"

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -326,24 +326,16 @@ class Execution:
             yield Command("stop")
             return self._outcome(exc.status, str(exc))
         held = t.object
-        res = yield Command("open")
-        res = yield Command("move", pose=wp.pregrasp)
-        if res.status != "ok":
-            return self._outcome(_status(res), res.message)
-        self._reached("P_pre")
-        res = yield Command("move", pose=wp.grasp, linear=True, speed=0.5)
-        if res.status != "ok":
-            return self._outcome(_status(res), res.message)
-        self._reached("P_g")
-        res = yield Command("close", force=t.force)
-        if res.held != held:
-            yield Command("open")
-            return self._outcome("missed", f"the gripper closed but is not holding the {held}")
-        self._reached("closed")
-        res = yield Command("move", pose=wp.postgrasp, watch_held=held, linear=True, speed=0.5)
-        if res.status != "ok":
-            return self._outcome(_status(res), res.message)
-        self._reached("P_post")
+        if self.robot.state().held == held:
+            # resumed after a stop with the object still in the gripper: carry on from here
+            for arm in ("P_pre", "P_g", "closed", "P_post"):
+                self._reached(arm)
+            here = self.robot.state().tcp
+            wp = replace(wp, carry=carry_path(self.robot, self.scene, t, self.scene.twin(held), here, wp.above_destination))
+        else:
+            failure = yield from self._pick(wp, held)
+            if failure is not None:
+                return failure
         for pose in (*wp.carry, wp.above_destination):
             res = yield Command("move", pose=pose, watch_held=held, linear=True)
             if res.status != "ok":
@@ -359,6 +351,28 @@ class Execution:
         for _ in range(3):  # let the object come to rest before judging where it is
             res = yield Command("open")
         return self._judge()
+
+    def _pick(self, wp: Waypoints, held: str) -> Generator[Command, CommandResult, Outcome | None]:
+        """Pre, G, F and Post: approach, grasp with force F, lift. None when it all went well."""
+        yield Command("open")
+        res = yield Command("move", pose=wp.pregrasp)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_pre")
+        res = yield Command("move", pose=wp.grasp, linear=True, speed=0.5)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_g")
+        res = yield Command("close", force=self.task.force)
+        if res.held != held:
+            yield Command("open")
+            return self._outcome("missed", f"the gripper closed but is not holding the {held}")
+        self._reached("closed")
+        res = yield Command("move", pose=wp.postgrasp, watch_held=held, linear=True, speed=0.5)
+        if res.status != "ok":
+            return self._outcome(_status(res), res.message)
+        self._reached("P_post")
+        return None
 
     def _judge(self) -> Outcome:
         dest = self.task.destination.twin
