@@ -117,3 +117,8 @@ def test_times_going_backwards_and_unknown_ids_are_script_errors(tmp_path):
     script = write_lines(tmp_path / "ids.jsonl", ['{"say": "pick this"}', '{"point": "unicorn"}'])
     proc = studio("run", str(script))
     assert proc.returncode == 2 and "line 2" in proc.stderr and "unicorn" in proc.stderr and "red_cube" in proc.stderr
+
+
+def test_replay_will_not_move_a_twin_onto_another(taught):
+    proc = studio("replay", str(taught / "task.json"), "--move", "red_cube=0.55,0.18")
+    assert proc.returncode == 2 and "blue_cube" in proc.stderr and "Traceback" not in proc.stderr

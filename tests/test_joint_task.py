@@ -199,3 +199,17 @@ def test_heading_does_not_spin_once_on_the_goal() -> None:
         headings.append(s.robot_heading)
     assert len(headings) > 5
     assert np.ptp(np.unwrap(headings)) < 0.2
+
+
+def test_absurd_study_sizes_and_unwritable_json_fail_before_running(tmp_path, capsys) -> None:
+    import time
+
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    with pytest.raises(SystemExit) as info:
+        parser.parse_args(["--minutes", "1e9"])
+    assert info.value.code == 2
+    t0 = time.perf_counter()
+    assert cli.run(parser.parse_args(["--json", str(tmp_path / "no" / "such" / "x.json")])) == 2
+    assert time.perf_counter() - t0 < 1.0  # refused at once, not after a whole study
+    assert "no such folder" in capsys.readouterr().err

@@ -10,16 +10,19 @@ from pathlib import Path
 from .experiment import PAPER, StudyConfig, StudyResult, Summary, run_study
 
 
-def _positive(kind: type):
-    """argparse type: a number of ``kind`` that must be > 0 (argparse exits 2 otherwise)."""
+def _positive(kind: type, most: float):
+    """argparse type: a number of ``kind`` in (0, most] (argparse exits 2 otherwise).
+
+    The upper bound keeps a typo (``--minutes 1e9``) from running for days.
+    """
 
     def parse(text: str):
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a {kind.__name__}, got {text!r}") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"must be greater than 0, got {text}")
+        if not 0 < value <= most:
+            raise argparse.ArgumentTypeError(f"must be greater than 0 and at most {most:g}, got {text}")
         return value
 
     parse.__name__ = f"positive {kind.__name__}"
@@ -28,11 +31,11 @@ def _positive(kind: type):
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``studio joint``."""
-    parser.add_argument("--participants", type=_positive(int), default=13,
+    parser.add_argument("--participants", type=_positive(int, 1000), default=13,
                         help="simulated participants, and person-person pairs (default 13)")
-    parser.add_argument("--blocks", type=_positive(int), default=2,
+    parser.add_argument("--blocks", type=_positive(int, 20), default=2,
                         help="blocks per participant (default 2)")
-    parser.add_argument("--minutes", type=_positive(float), default=10.0,
+    parser.add_argument("--minutes", type=_positive(float, 120.0), default=10.0,
                         help="length of a block in simulated minutes (default 10)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--json", type=Path, metavar="OUT.json",
@@ -64,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
         if not getattr(args, name) > 0:
             print(f"studio joint: error: --{name} must be greater than 0", file=sys.stderr)
             return 2
+    if args.json is not None and not args.json.resolve().parent.is_dir():
+        print(f"studio joint: error: cannot write {args.json}: no such folder", file=sys.stderr)
+        return 2  # checked before the run, not after minutes of simulation
     cfg = StudyConfig(participants=args.participants, blocks=args.blocks,
                       minutes=args.minutes, seed=args.seed)
     result = run_study(cfg)

@@ -40,6 +40,22 @@ def parse_move(spec: str, scene: Scene) -> tuple[str, float, float, float | None
     return twin_id, nums[0], nums[1], nums[2] if len(nums) == 3 else None
 
 
+def check_clear(moves: list[tuple[str, float, float, float | None]], scene: Scene) -> None:
+    """A twin may not be moved onto another one (their footprints' circles overlapping)."""
+    where = {t.id: t.position[:2] for t in scene.twins}
+    for twin_id, x, y, _ in moves:
+        where[twin_id] = (x, y)
+    solid = [t for t in scene.twins if not t.surface]
+    for twin_id, x, y, _ in moves:
+        me = scene.twin(twin_id)
+        for other in solid:
+            if other.id == twin_id:
+                continue
+            gap = math.hypot(x - where[other.id][0], y - where[other.id][1])
+            if gap < (min(me.size[:2]) + min(other.size[:2])) / 2:
+                raise ValueError(f"--move {twin_id}={x:g},{y:g} would put it on the {other.name} ('{other.id}')")
+
+
 def move_twin(robot, twin_id: str, x: float, y: float, yaw_deg: float | None) -> None:
     """Relocate a twin in the simulation (kept at its current height)."""
     from studio.pose import Pose
@@ -69,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         scene = load_scene_or_exit(str(SCENES_DIR / f"{task.scene_name}.json"))
     try:
         moves = [parse_move(m, scene) for m in args.move]
+        check_clear(moves, scene)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
