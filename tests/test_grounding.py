@@ -88,3 +88,34 @@ def test_relative_clauses_and_negated_places(bench: LanguageModel) -> None:
     u = bench.understand("not there, in the tray")
     assert u.intent == "reject" and u.destination.best == "tray"
     assert u.rejected is not None and u.rejected.role == "destination" and u.rejected.deictic
+
+
+@pytest.fixture(scope="module")
+def kitchen() -> LanguageModel:
+    return LanguageModel(load_scene(SCENES_DIR / "kitchen.json"))
+
+
+def test_superlatives_and_relations_rank_twins_sharing_a_synonym(kitchen: LanguageModel) -> None:
+    # apple and orange are both "fruit"; the robot's base is at the origin
+    nearer = {"orange": (0.45, 0.05, 0.035)}  # orange clearly nearer the robot than the apple (0.65 m)
+    for text in ("the fruit nearest the robot", "the fruit closest to you", "the fruit nearest to the robot"):
+        assert obj(kitchen, text, nearer) == "orange", text
+    for text in ("the fruit farthest from you", "the fruit furthest from the robot"):
+        assert obj(kitchen, text, nearer) == "apple", text
+    # as the scene stands they are 0.650 m and 0.622 m away: within the 3 cm tie, so ambiguous,
+    # but still listed best first by the distance
+    near = kitchen.understand("the fruit nearest the robot").object
+    assert near.ambiguous and near.candidates == ("orange", "apple")
+    far = kitchen.understand("the fruit farthest from you").object
+    assert far.ambiguous and far.candidates == ("apple", "orange")
+    # "robot" as an address is still a filler
+    assert obj(kitchen, "robot, pick up the apple") == "apple"
+
+
+def test_tied_and_runner_up_candidates_are_ranked_by_the_criterion(bench: LanguageModel) -> None:
+    ref = bench.understand("the small one").object
+    # the two equal cubes tie (scene order between them), then the rest smallest first, not in scene order
+    assert ref.ambiguous and ref.candidates == ("red_cube", "blue_cube", "red_ball", "yellow_duck",
+                                                 "green_cylinder", "mug")
+    big = bench.understand("the big one").object
+    assert big.candidates[0] == "mug" and big.candidates[-2:] == ("red_cube", "blue_cube")

@@ -15,7 +15,7 @@ their left. "You" is the robot's base, "me" the person.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from studio.dialogue import lexicon as lx
@@ -92,13 +92,14 @@ class Grounder:
         scores = self._categorical(desc, role)
         if not scores:
             return Grounding()
+        keys: list[dict[str, float]] = []  # per criterion, lower is better: ranks equal scores
         for word in desc.sizes:
-            scores = self._by_size(scores, word)
+            scores = self._by_size(scores, word, keys)
         if desc.extreme or desc.ordinal:
-            scores = self._by_position(scores, desc, pos)
+            scores = self._by_position(scores, desc, pos, keys)
         if desc.relation:
-            scores = self._by_relation(scores, desc, pos)
-        return self._rank(scores)
+            scores = self._by_relation(scores, desc, pos, keys)
+        return self._rank(scores, keys)
 
     def position(self, twin_id: str, positions: Mapping[str, Vec3]) -> Vec3:
         p = positions.get(twin_id)
@@ -126,26 +127,29 @@ class Grounder:
         return scores
 
     # --------------------------------------------------------------- relative
-    def _by_size(self, scores: dict[str, float], word: str) -> dict[str, float]:
+    def _by_size(self, scores: dict[str, float], word: str, keys: list[dict[str, float]]) -> dict[str, float]:
         measure, want = lx.SIZES[word]
         values = {i: _measure(self.twins[i], measure) for i in scores}
+        keys.append({i: v if want == "min" else -v for i, v in values.items()})
         extreme = (min if want == "min" else max)(values.values())
         def fits(i: str) -> bool:
             v = values[i]
             return (extreme / v if want == "min" else v / extreme) >= SIZE_TIE if v > 0 and extreme > 0 else True
         return _soft(scores, fits)
 
-    def _by_position(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3]) -> dict[str, float]:
+    def _by_position(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3],
+                     keys: list[dict[str, float]]) -> dict[str, float]:
         if desc.ordinal:
             key = self._left if desc.extreme != "right" else (lambda p: -self._left(p))
-            return self._nth(scores, desc.ordinal, key, pos)
+            return self._nth(scores, desc.ordinal, key, pos, keys)
         kind = desc.extreme or ""
         if kind == "middle":
-            return self._middle(scores, pos)
+            return self._middle(scores, pos, keys)
         key = self._extreme_key(kind)
         if key is None:
             return scores
         values = {i: key(self.position(i, pos)) for i in scores}
+        keys.append({i: -v for i, v in values.items()})
         best = max(values.values())
         return _soft(scores, lambda i: values[i] >= best - SPATIAL_MARGIN)
 
@@ -166,20 +170,25 @@ class Grounder:
         """How far to the person's left a point is."""
         return (p[0] - self.person[0]) * self.person_left[0] + (p[1] - self.person[1]) * self.person_left[1]
 
-    def _nth(self, scores: dict[str, float], n: int, key, pos: Mapping[str, Vec3]) -> dict[str, float]:  # noqa: ANN001
+    def _nth(self, scores: dict[str, float], n: int, key, pos: Mapping[str, Vec3],  # noqa: ANN001
+             keys: list[dict[str, float]]) -> dict[str, float]:
         ranked = sorted(scores, key=lambda i: -key(self.position(i, pos)))
         if n > len(ranked):
             return {}
         target = key(self.position(ranked[n - 1 if n > 0 else -1], pos))
+        keys.append({i: abs(key(self.position(i, pos)) - target) for i in scores})
         return _soft(scores, lambda i: abs(key(self.position(i, pos)) - target) < SPATIAL_MARGIN, floor=0.3)
 
-    def _middle(self, scores: dict[str, float], pos: Mapping[str, Vec3]) -> dict[str, float]:
+    def _middle(self, scores: dict[str, float], pos: Mapping[str, Vec3],
+                keys: list[dict[str, float]]) -> dict[str, float]:
         ranked = sorted(scores, key=lambda i: -self._left(self.position(i, pos)))
         k = len(ranked)
         middle = set(ranked[(k - 1) // 2 : k // 2 + 1])
+        keys.append({i: abs(n - (k - 1) / 2) for n, i in enumerate(ranked)})
         return _soft(scores, lambda i: i in middle)
 
-    def _by_relation(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3]) -> dict[str, float]:
+    def _by_relation(self, scores: dict[str, float], desc: Description, pos: Mapping[str, Vec3],
+                     keys: list[dict[str, float]]) -> dict[str, float]:
         anchors, anchor_ids = self._anchors(desc.landmark, pos)
         if not anchors:
             return scores
@@ -191,6 +200,7 @@ class Grounder:
             return fitting
         dist = {i: min(_dist(self.position(i, pos), a) for a in anchors) for i in fitting}
         sign = -1.0 if desc.relation == "far" else 1.0
+        keys.append({i: sign * d for i, d in dist.items()})
         best = min(sign * d for d in dist.values())
         return _soft(fitting, lambda i: sign * dist[i] <= best + SPATIAL_MARGIN)
 
@@ -236,10 +246,14 @@ class Grounder:
                  and self._inside(p, s) and self.twins[s].top_z <= p[2] + 1e-6]
         return tuple(sorted(under, key=lambda s: -self.twins[s].top_z))
 
-    def _rank(self, scores: dict[str, float]) -> Grounding:
+    def _rank(self, scores: dict[str, float], keys: Sequence[Mapping[str, float]] = ()) -> Grounding:
+        """Best score first; equal scores by the criteria said (size, distance...), then scene order."""
         if not scores:
             return Grounding()
-        ranked = sorted(scores.items(), key=lambda kv: (-kv[1], self.order[kv[0]]))
+        def order(kv: tuple[str, float]) -> tuple:
+            i, s = kv
+            return (-round(s, 6), *(k.get(i, math.inf) for k in keys), self.order[i])
+        ranked = sorted(scores.items(), key=order)
         best = ranked[0][1]
         tied = sum(1 for _, s in ranked if s >= best - TIE)
         return Grounding(tuple(i for i, _ in ranked), tuple(round(min(1.0, s), 4) for _, s in ranked), tied > 1)

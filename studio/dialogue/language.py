@@ -113,7 +113,7 @@ class LanguageModel:
     # ----------------------------------------------------------------- steps
     def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
         label, tokens = take_pose_label(tokens)
-        core = _handover_requests(remove_phrases(tokens, lx.FILLERS, self._keep))
+        core = _handover_requests(remove_phrases(tokens, lx.FILLERS, self._keep, lx.ROBOT_LANDMARKS))
         split = None if label else _correction_split(core)
         if split is not None:
             first, second = split

@@ -209,6 +209,10 @@ PERSON_WORDS = phrases("me", "myself", "my hand", "my hands", "us", "the person"
                        "the operator", "him", "her")
 #: The robot as a landmark ("the one nearest to you").
 ROBOT_WORDS = phrases("you", "yourself", "the robot", "your base", "the arm", "your arm")
+#: "robot" after a relation word is the landmark, not a filler to drop ("the fruit nearest the robot").
+ROBOT_LANDMARKS = phrases(*(f"{rel} {det} robot" for rel in (
+    "nearest", "closest", "near", "nearer", "closer", "to", "from", "by", "beside", "of", "behind")
+    for det in ("the",)))
 
 NEGATIONS = frozenset("not never".split())
 CLAUSE_BREAKS = frozenset(", . ; ! ? and but".split())

@@ -87,11 +87,18 @@ def match_at(tokens: Sequence[str], i: int, options: Sequence[Phrase]) -> Phrase
     return None
 
 
-def remove_phrases(tokens: Sequence[str], options: Sequence[Phrase], keep: frozenset[str] = frozenset()) -> list[str]:
-    """Drop every occurrence of the phrases (greedy, left to right); words in ``keep`` survive."""
+def remove_phrases(tokens: Sequence[str], options: Sequence[Phrase], keep: frozenset[str] = frozenset(),
+                   protected: Sequence[Phrase] = ()) -> list[str]:
+    """Drop every occurrence of the phrases (greedy, left to right); words in ``keep`` survive,
+    and so do the ``protected`` phrases whole ("nearest the robot" keeps its "robot")."""
     out: list[str] = []
     i = 0
     while i < len(tokens):
+        kept = match_at(tokens, i, protected) if protected else None
+        if kept is not None:
+            out.extend(kept)
+            i += len(kept)
+            continue
         phrase = match_at(tokens, i, options)
         if phrase is not None and not (len(phrase) == 1 and phrase[0] in keep):
             i += len(phrase)
