@@ -126,9 +126,7 @@ class Session:
         self.execution_outcome: dict[str, Any] | None = None
         self._gestures: list[_Gesture] = []
         self._held: list[_HeldUtterance] = []
-        self._approach_cid: str | None = None
         self._after_drop = False
-        self._choices: tuple[Any, ...] = ()
         self._offline = False
         self.completed_tasks: list[dict[str, Any]] = []
         #: the modality each parameter of the input being handled came by (for provenance)
@@ -226,7 +224,6 @@ class Session:
             self._gestures.clear()
             self.execution_outcome = None
             self._after_drop = False
-            self._choices = ()
             from studio.sim.robot_model import HOME_JOINTS
 
             self.robot.submit(Command("move_joints", joints=HOME_JOINTS))  # type: ignore[union-attr]
@@ -633,7 +630,7 @@ class Session:
             return
         hover = Pose((target[0], target[1], target[2] + HOVER), DOWN_WXYZ)
         if self.robot.reachable(hover):  # type: ignore[union-attr]
-            self._approach_cid = self.robot.submit(Command("move", pose=hover, speed=0.8))  # type: ignore[union-attr]
+            self.robot.submit(Command("move", pose=hover, speed=0.8))  # type: ignore[union-attr]
 
     def _new_task(self) -> None:
         """After a task is done, new words about an object or destination begin the next task.
