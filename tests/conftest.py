@@ -49,3 +49,31 @@ def broker():
         pytest.fail(f"these tests need Mosquitto (Debian package 'mosquitto'): {exc}")
     yield b
     b.close()
+
+
+def _language(scene_file: str):
+    from studio.dialogue.language import LanguageModel
+    from studio.paths import SCENES_DIR
+
+    return LanguageModel(load_scene(SCENES_DIR / scene_file))
+
+
+@pytest.fixture(scope="session")
+def bench():
+    """The language model of the default work bench."""
+    return _language("workbench.json")
+
+
+@pytest.fixture(scope="session")
+def kitchen():
+    return _language("kitchen.json")
+
+
+@pytest.fixture(scope="session")
+def workshop():
+    return _language("workshop.json")
+
+
+@pytest.fixture(scope="session")
+def office():
+    return _language("office.json")

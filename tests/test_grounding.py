@@ -2,21 +2,7 @@
 
 from __future__ import annotations
 
-import pytest
-
 from studio.dialogue.language import LanguageModel
-from studio.paths import SCENES_DIR
-from studio.scene import load_scene
-
-
-@pytest.fixture(scope="module")
-def bench() -> LanguageModel:
-    return LanguageModel(load_scene())
-
-
-@pytest.fixture(scope="module")
-def workshop() -> LanguageModel:
-    return LanguageModel(load_scene(SCENES_DIR / "workshop.json"))
 
 
 def obj(model: LanguageModel, text: str, positions=None) -> str | None:  # noqa: ANN001
@@ -88,11 +74,6 @@ def test_relative_clauses_and_negated_places(bench: LanguageModel) -> None:
     u = bench.understand("not there, in the tray")
     assert u.intent == "reject" and u.destination.best == "tray"
     assert u.rejected is not None and u.rejected.role == "destination" and u.rejected.deictic
-
-
-@pytest.fixture(scope="module")
-def kitchen() -> LanguageModel:
-    return LanguageModel(load_scene(SCENES_DIR / "kitchen.json"))
 
 
 def test_superlatives_and_relations_rank_twins_sharing_a_synonym(kitchen: LanguageModel) -> None:

@@ -12,22 +12,6 @@ import pytest
 from studio.dialogue.cli_parse import frame
 from studio.dialogue.language import LanguageModel, Understanding
 from studio.paths import SCENES_DIR
-from studio.scene import load_scene
-
-
-@pytest.fixture(scope="module")
-def bench() -> LanguageModel:
-    return LanguageModel(load_scene())
-
-
-@pytest.fixture(scope="module")
-def kitchen() -> LanguageModel:
-    return LanguageModel(load_scene(SCENES_DIR / "kitchen.json"))
-
-
-@pytest.fixture(scope="module")
-def workshop() -> LanguageModel:
-    return LanguageModel(load_scene(SCENES_DIR / "workshop.json"))
 
 
 def best(ref) -> str | None:  # noqa: ANN001
@@ -227,11 +211,6 @@ def test_studio_parse_cli(tmp_path) -> None:  # noqa: ANN001
     bad = subprocess.run([sys.executable, "-m", "studio.cli", "parse", "hi", "--scene", str(tmp_path / "no.json")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "no such scene file" in bad.stderr
-
-
-@pytest.fixture(scope="module")
-def office() -> LanguageModel:
-    return LanguageModel(load_scene(SCENES_DIR / "office.json"))
 
 
 @pytest.mark.parametrize(
