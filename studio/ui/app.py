@@ -53,8 +53,9 @@ TWIN_POLL_HZ = 10.0
 class InputQueue:
     """Session inputs in arrival order, executed one at a time by a single worker thread."""
 
-    def __init__(self, lock: Any) -> None:
+    def __init__(self, lock: Any, on_done: Callable[[], None] | None = None) -> None:
         self._lock = lock
+        self._on_done = on_done
         self._queue: queue.Queue[Callable[[], None] | None] = queue.Queue()
         self._thread = threading.Thread(target=self._work, name="studio-inputs", daemon=True)
         self._thread.start()
@@ -78,6 +79,8 @@ class InputQueue:
                 log.error("input failed:\n%s", traceback.format_exc())
             finally:
                 self._queue.task_done()
+            if self._on_done is not None:
+                self._on_done()
         self._queue.task_done()
 
 
@@ -144,7 +147,10 @@ class StudioApp:
         self.panels = Panels(server, f"Teach-in Studio · {scene.name}")
         self.gizmo = GuidedArmGizmo(server, robot.tcp, self.guide)
         self.autosave = Autosave(autosave) if autosave else None
-        self.inputs = InputQueue(session.lock)
+        #: set by the input worker: the streamer publishes at once instead of at its next tick,
+        #: so a reply reaches the browsers up to one stream period sooner
+        self._wake = threading.Event()
+        self.inputs = InputQueue(session.lock, on_done=self._wake.set)
         self.stats = StreamStats()
         self._published_revision: int | None = None
         self._panels_at = 0.0
@@ -334,7 +340,8 @@ class StudioApp:
                 daemon=True,
             ),
             threading.Thread(
-                target=self._loop, args=(STREAM_HZ, self.publish), name="studio-stream", daemon=True
+                target=self._loop, args=(STREAM_HZ, self.publish, self._wake), name="studio-stream",
+                daemon=True,
             ),
         ]
         self._last_clock = time.monotonic()
@@ -371,7 +378,7 @@ class StudioApp:
             with self.session.lock:
                 self.session.advance(dt)
 
-    def _loop(self, hz: float, tick: Callable[[], Any]) -> None:
+    def _loop(self, hz: float, tick: Callable[[], Any], wake: threading.Event | None = None) -> None:
         period = 1.0 / hz
         next_at = time.monotonic()
         while not self._stop.is_set():
@@ -383,7 +390,10 @@ class StudioApp:
             delay = next_at - time.monotonic()
             if delay < 0:
                 next_at = time.monotonic()  # fell behind: skip, never build a backlog
-            self._stop.wait(max(0.0, delay))
+            if wake is None:
+                self._stop.wait(max(0.0, delay))
+            elif wake.wait(max(0.0, delay)):
+                wake.clear()
 
     def settle(self) -> Snapshot:
         """Let queued inputs reach the session, then publish (tests drive the app this way).
