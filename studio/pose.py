@@ -8,6 +8,7 @@ hand-rolled quaternion code.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -59,6 +60,12 @@ class Pose:
         """This pose expressed in ``frame`` (so that it can follow the frame when it moves)."""
         return frame.inverse().compose(self)
 
+    def upright(self) -> Pose:
+        """The same position, turned only about z: an object's frame for grasp poses, which
+        must stay z up even when physics tilted the object a little."""
+        yaw = float(tf.SO3(np.asarray(self.wxyz, float)).compute_yaw_radians())
+        return Pose.from_xyz_yaw(self.position, yaw)
+
     def translated(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> Pose:
         p = np.asarray(self.position) + (dx, dy, dz)
         return Pose(tuple(float(v) for v in p), self.wxyz)  # type: ignore[arg-type]
@@ -80,9 +87,9 @@ class Pose:
             raise ValueError("a pose must be an object with 'position' and 'wxyz'")
         pos = data.get("position")
         wxyz = data.get("wxyz", [1.0, 0.0, 0.0, 0.0])
-        if not _is_numbers(pos, 3):
+        if not is_vector(pos, 3):
             raise ValueError("'position' must be three numbers [x, y, z] in metres")
-        if not _is_numbers(wxyz, 4):
+        if not is_vector(wxyz, 4):
             raise ValueError("'wxyz' must be four numbers [w, x, y, z]")
         q = np.asarray(wxyz, float)
         norm = float(np.linalg.norm(q))
@@ -91,9 +98,17 @@ class Pose:
         return Pose.from_se3(tf.SE3(np.concatenate([q / norm, np.asarray(pos, float)])))
 
 
-def _is_numbers(value: Any, n: int) -> bool:
+def is_number(value: Any) -> bool:
+    """A finite int or float (a bool is not a number here; ints of any size are finite)."""
+    if isinstance(value, bool):
+        return False
+    return isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
+
+
+def is_vector(value: Any, n: int) -> bool:
+    """A list or tuple of ``n`` finite numbers, as JSON inputs must give positions and rays."""
     return (
         isinstance(value, (list, tuple))
         and len(value) == n
-        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in value)
+        and all(is_number(v) for v in value)
     )

@@ -30,7 +30,7 @@ from studio.dialogue import replies
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
 from studio.dialogue.pointing import PointingResult, resolve_ray
 from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, fits_in, grasp_width, lifted
-from studio.pose import DOWN_WXYZ, Pose
+from studio.pose import DOWN_WXYZ, Pose, is_vector
 from studio.robot import Command, Robot, RobotState, RobotUnavailable
 from studio.scene import Scene
 from studio.task import model
@@ -351,7 +351,7 @@ class Session:
         obj = self.state.memory.get(Param.O)
         out: dict[str, Pose] = {}
         if isinstance(obj, str) and self.scene.has(obj):
-            frame = _upright(self.robot.object_pose(obj))  # type: ignore[union-attr]
+            frame = self.robot.object_pose(obj).upright()  # type: ignore[union-attr]
             for p in (Param.PRE, Param.G, Param.POST):
                 v = model.value(self.state, p)
                 if isinstance(v, Pose):
@@ -551,7 +551,7 @@ class Session:
         if not isinstance(obj, str):
             self._say("Tell me the object first; poses are kept relative to it.")
             return {}
-        frame = _upright(self.robot.object_pose(obj))  # type: ignore[union-attr]
+        frame = self.robot.object_pose(obj).upright()  # type: ignore[union-attr]
         return {Param(label): tcp.relative_to(frame)}
 
     @_robot_guard
@@ -772,7 +772,7 @@ class Session:
 
     def _object_under(self, tcp: Pose) -> str | None:
         for t in self.scene.graspable:
-            frame = _upright(self._twin_now(t.id))
+            frame = self._twin_now(t.id).upright()
             g = frame.compose(default_grasp(t).grasp)
             if tcp.distance(g)[0] < GUIDE_NEAR + max(t.size) / 4:
                 return t.id
@@ -795,11 +795,11 @@ class Session:
             return PointingResult(((target, 1.0),), None) if self.scene.has(target) else None
         if isinstance(target, Mapping) and "at" in target:
             at = target["at"]
-            if not _is_vec3(at):
+            if not is_vector(at, 3):
                 return None
             return self._pointing_at(tuple(float(v) for v in at))
         if isinstance(target, Mapping) and "origin" in target and "direction" in target:
-            if not (_is_vec3(target["origin"]) and _is_vec3(target["direction"])):
+            if not (is_vector(target["origin"], 3) and is_vector(target["direction"], 3)):
                 return None
             if math.hypot(*target["direction"]) < 1e-9:
                 return None
@@ -987,12 +987,6 @@ def _twin_of(value: Any) -> str:
     return getattr(value, "twin", value)
 
 
-def _upright(pose: Pose) -> Pose:
-    w, x, y, z = pose.wxyz
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return Pose(pose.position, (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)))
-
-
 def _json_value(p: Param, v: Any) -> Any:
     from studio.task.taskfile import encode_value
 
@@ -1015,14 +1009,6 @@ def _describe_value(scene: Scene, p: Param, v: Any) -> str:
     if isinstance(v, Pose):
         return "a taught pose"
     return str(v)
-
-
-def _is_vec3(v: Any) -> bool:
-    return (
-        isinstance(v, (list, tuple))
-        and len(v) == 3
-        and all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in v)
-    )
 
 
 def _back_to_teach(state: model.TaskState) -> model.TaskState:

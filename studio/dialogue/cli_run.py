@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from studio.pose import Pose
+from studio.pose import Pose, is_number, is_vector
 
 EVENT_KEYS = ("say", "point", "confirm", "guide", "wait")
 SETTLE_GAP = 1.0
@@ -88,7 +88,7 @@ def parse_line(raw: str, n: int) -> Event:
         raise ScriptError(f"line {n}: needs exactly one of {', '.join(EVENT_KEYS)}")
     kind = kinds[0]
     t = obj.get("t")
-    if t is not None and (not _number(t) or t < 0 or t > MAX_T):
+    if t is not None and (not is_number(t) or t < 0 or t > MAX_T):
         raise ScriptError(f"line {n}: 't' must be a number of seconds from 0 to {MAX_T:g}")
     return Event(n, kind, _check_value(kind, obj[kind], n), None if t is None else float(t))
 
@@ -98,7 +98,7 @@ def _check_value(kind: str, v: Any, n: int) -> Any:
         raise ScriptError(f"line {n}: 'say' must be a string")
     if kind == "confirm" and not isinstance(v, bool):
         raise ScriptError(f"line {n}: 'confirm' must be true or false")
-    if kind == "wait" and (not _number(v) or v < 0 or v > 3600):
+    if kind == "wait" and (not is_number(v) or v < 0 or v > 3600):
         raise ScriptError(f"line {n}: 'wait' must be a number of seconds from 0 to 3600")
     if kind == "point":
         return _check_point(v, n)
@@ -113,21 +113,13 @@ def _check_value(kind: str, v: Any, n: int) -> Any:
 def _check_point(v: Any, n: int) -> Any:
     if isinstance(v, str) and v:
         return v
-    if isinstance(v, dict) and set(v) == {"at"} and _vec3(v["at"]):
+    if isinstance(v, dict) and set(v) == {"at"} and is_vector(v["at"], 3):
         return v
-    if isinstance(v, dict) and set(v) == {"origin", "direction"} and _vec3(v["origin"]) and _vec3(v["direction"]):
+    if isinstance(v, dict) and set(v) == {"origin", "direction"} and is_vector(v["origin"], 3) and is_vector(v["direction"], 3):
         if sum(c * c for c in v["direction"]) < 1e-12:
             raise ScriptError(f"line {n}: 'point' direction must not be zero")
         return v
     raise ScriptError(f"line {n}: 'point' must be a twin id, {{\"at\": [x,y,z]}} or {{\"origin\": [x,y,z], \"direction\": [x,y,z]}}")
-
-
-def _number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and v == v and abs(v) != float("inf")
-
-
-def _vec3(v: Any) -> bool:
-    return isinstance(v, list) and len(v) == 3 and all(_number(c) for c in v)
 
 
 def play(session: Any, events: list[Event]) -> None:

@@ -108,7 +108,7 @@ def plan_waypoints(robot: Robot, scene: Scene, task: PickPlace) -> Waypoints:
             f"my gripper opens only {MAX_GRASP_WIDTH * 100:.0f} cm",
         )
     obj = robot.object_pose(task.object)
-    upright = Pose(obj.position, _yaw_only(obj.wxyz))
+    upright = obj.upright()
     pre, grasp, post = (upright.compose(p) for p in (task.pregrasp, task.grasp, task.postgrasp))
     above, release = destination_poses(robot, scene, task, obj_twin, upright)
     retreat = release.translated(dz=RETREAT)
@@ -219,13 +219,6 @@ def spot_beside(robot: Robot, scene: Scene, landmark: Twin, obj: Twin) -> tuple[
         if clear > max(obj.size[:2]) / 2 + 0.01 and score > best_score:
             best, best_score = (float(x), float(y)), score
     return best if best is not None else (float(lp[0]), float(lp[1]))
-
-
-def _yaw_only(wxyz: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-    """Keep only the heading of an object's orientation (its frame stays z up)."""
-    w, x, y, z = wxyz
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
 
 
 # ----- running it ------------------------------------------------------------
