@@ -236,13 +236,14 @@ class Session:
             seconds = max(0.0, float(seconds))
             self.robot.advance(seconds)  # type: ignore[union-attr]
             self.clock += seconds
-            self._watch_online()
+            state = self.robot.state()  # type: ignore[union-attr]  # read once: it computes FK
+            self._watch_online(state.online)
             if self.execution is not None:
                 out = self.execution.poll()
                 if out is not None:
                     self._finished(out)
                 self.revision += 1
-            elif self.robot.state().busy:  # type: ignore[union-attr]
+            elif state.busy:
                 self.revision += 1
             self._expire_windows()
 
@@ -869,8 +870,7 @@ class Session:
                 self._changed()
 
     # ===== a remote robot coming and going =========================================
-    def _watch_online(self) -> None:
-        online = self.robot.state().online  # type: ignore[union-attr]
+    def _watch_online(self, online: bool) -> None:
         if not online and not self._offline:
             self._robot_offline("no connection")
         elif online and self._offline:
