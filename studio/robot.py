@@ -308,6 +308,23 @@ class ControllerGripper:
         return GripperState(s.gripper_width, s.gripper_closed, s.held)
 
 
+class StepClock:
+    """Turns the seconds a front end asks for into whole control steps, carrying the
+    remainder over: a 60 Hz UI tick on a 240 Hz (or 125 Hz) controller would otherwise
+    round every tick up or down, and robot time would drift from the person's clock."""
+
+    def __init__(self, period: float) -> None:
+        self.period = period
+        self._owed = 0.0  # seconds asked for but shorter than a control step
+
+    def steps(self, seconds: float) -> int:
+        """How many whole steps ``seconds`` more make, the rest kept for the next call."""
+        self._owed += max(0.0, seconds)
+        n = int((self._owed + 1e-9) / self.period)
+        self._owed -= n * self.period
+        return n
+
+
 def cell_of(controller: Controller, world: WorldModel) -> Cell:
     """A :class:`Cell` whose arm and gripper are one controller's."""
     return Cell(ControllerArm(controller), ControllerGripper(controller), world)

@@ -26,7 +26,16 @@ from studio.motion.trajectory import (
     trajectory,
 )
 from studio.pose import Pose
-from studio.robot import Cell, Command, CommandResult, Joints, ResultStatus, RobotState, cell_of
+from studio.robot import (
+    Cell,
+    Command,
+    CommandResult,
+    Joints,
+    ResultStatus,
+    RobotState,
+    StepClock,
+    cell_of,
+)
 from studio.scene import Scene
 from studio.tracked_world import TrackedWorld
 from studio.ur10.kinematics import UR10Kinematics
@@ -67,7 +76,7 @@ class KinematicRobot(CommandMotions):
         self.width = OPEN_WIDTH
         self.closed = False
         self.steps = 0  # control steps since start: the robot clock
-        self._owed = 0.0  # seconds asked for but shorter than a control step
+        self._clock = StepClock(CONTROL_PERIOD)
         self._running: _Running | None = None
         self._results: dict[str, CommandResult] = {}
 
@@ -122,10 +131,7 @@ class KinematicRobot(CommandMotions):
 
     def advance(self, seconds: float) -> None:
         """Whole control steps; a remainder is carried over, so the clock never drifts."""
-        self._owed += max(0.0, seconds)
-        n = int((self._owed + 1e-9) / CONTROL_PERIOD)
-        self._owed -= n * CONTROL_PERIOD
-        for _ in range(n):
+        for _ in range(self._clock.steps(seconds)):
             self._step()
 
     def jog(self, joints: Joints) -> None:

@@ -24,7 +24,16 @@ from studio.motion.trajectory import (
     trajectory,
 )
 from studio.pose import Pose
-from studio.robot import Cell, Command, CommandResult, Joints, ResultStatus, RobotState, cell_of
+from studio.robot import (
+    Cell,
+    Command,
+    CommandResult,
+    Joints,
+    ResultStatus,
+    RobotState,
+    StepClock,
+    cell_of,
+)
 from studio.scene import Scene
 from studio.sim.world import TIME_STEP, World
 from studio.ur10.kinematics import VELOCITY_LIMITS, UR10Kinematics
@@ -50,6 +59,7 @@ class SimRobot(CommandMotions):
         self.world = world or World(scene)
         self.kin = UR10Kinematics(scene.robot_base)
         self._initial = self.world.snapshot()
+        self._clock = StepClock(TIME_STEP)
         self._running: _Running | None = None
         self._results: dict[str, CommandResult] = {}
         self._q_target = np.array(HOME_JOINTS, dtype=float)
@@ -92,8 +102,8 @@ class SimRobot(CommandMotions):
         return command.id
 
     def advance(self, seconds: float) -> None:
-        steps = max(1, int(round(seconds / TIME_STEP)))
-        for _ in range(steps):
+        """Whole physics steps; a remainder is carried over, so the clock never drifts."""
+        for _ in range(self._clock.steps(seconds)):
             self._step_once()
 
     def result(self, command_id: str) -> CommandResult | None:
