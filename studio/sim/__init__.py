@@ -9,14 +9,19 @@ package (``studio.sim.world``, ``studio.sim.robot``), so this runs first.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import sys
+from collections.abc import Iterator
 
 
-def _import_pybullet_quietly() -> None:
-    if "pybullet" in sys.modules:
-        return
+@contextlib.contextmanager
+def native_output_silenced() -> Iterator[None]:
+    """Silence what pybullet's C code prints (``argv[0]=``, importer warnings) on fds 1 and 2.
+
+    C code writes through its own stdio buffers: they are flushed before fds come back.
+    """
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
@@ -24,8 +29,7 @@ def _import_pybullet_quietly() -> None:
     try:
         os.dup2(devnull, 1)
         os.dup2(devnull, 2)
-        import pybullet  # noqa: F401
-
+        yield
         ctypes.CDLL(None).fflush(None)
     finally:
         os.dup2(saved[0], 1)
@@ -34,4 +38,6 @@ def _import_pybullet_quietly() -> None:
             os.close(fd)
 
 
-_import_pybullet_quietly()
+if "pybullet" not in sys.modules:
+    with native_output_silenced():
+        import pybullet  # noqa: F401

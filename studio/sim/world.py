@@ -7,11 +7,7 @@ the two, FIELD_NOTES), link inertias as in the URDF, fingers geared together.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import sys
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +18,7 @@ from pybullet_utils.bullet_client import BulletClient
 from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts
 from studio.pose import Pose
 from studio.scene import Scene, Twin, resolve_mesh
+from studio.sim import native_output_silenced
 from studio.ur10.model import ARM_JOINTS, FINGER_JOINTS, HOME_JOINTS, TCP_LINK, resolved_urdf
 
 TIME_STEP = 1.0 / 240.0
@@ -37,27 +34,6 @@ class TwinBody:
     twin: Twin
     body: int
     body_to_twin: Pose
-
-
-@contextlib.contextmanager
-def native_output_silenced() -> Iterator[None]:
-    """Silence what pybullet's C code prints (``argv[0]=``, importer warnings) on fds 1 and 2.
-
-    It would otherwise corrupt the JSON that CLI commands print on stdout.
-    """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
 
 
 class World:
