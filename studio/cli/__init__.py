@@ -75,6 +75,16 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+def add_task_scene_argument(p: argparse.ArgumentParser) -> None:
+    """``--scene`` for a command that reads a taught file: the file names its own scene."""
+    p.add_argument(
+        "--scene",
+        default=None,
+        metavar="FILE",
+        help="scene file, or a shipped scene's name (default: the scene the task names)",
+    )
+
+
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="studio",

@@ -16,7 +16,7 @@ import warnings
 from pathlib import Path
 
 from studio import __version__
-from studio.cli import fail, warn
+from studio.cli import add_task_scene_argument, fail, warn
 from studio.scene import Scene
 from studio.task.model import Param
 from studio.task.plan import Outcome
@@ -30,12 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--urscript", required=True, metavar="OUT.script", help="write the URScript program here"
     )
-    p.add_argument(
-        "--scene",
-        default=None,
-        metavar="FILE",
-        help="scene file, or a shipped scene's name (default: the scene the task names)",
-    )
+    add_task_scene_argument(p)
     p.add_argument(
         "--gripper",
         choices=GRIPPERS,

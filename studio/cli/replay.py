@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from studio import jsonio
-from studio.cli import fail, warn
+from studio.cli import add_task_scene_argument, fail, warn
 from studio.scene import Scene
 from studio.task.taskfile import TaskFileError, TaughtTask, load_task
 
@@ -34,12 +34,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="TASK.json|PROGRAM.json|OUT.script",
         help="a taught task (teachin-task/1), a program (teachin-program/1), or a program from `studio export --urscript`",
     )
-    p.add_argument(
-        "--scene",
-        default=None,
-        metavar="FILE",
-        help="scene file, or a shipped scene's name (default: the scene the task names)",
-    )
+    add_task_scene_argument(p)
     p.add_argument(
         "--move",
         action="append",
