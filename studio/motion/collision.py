@@ -20,7 +20,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from studio.ur10.model import (
     URDF_PATH,
     mesh_filename_handler,
 )
+
+if TYPE_CHECKING:  # the compiled check is imported at the first check (see CollisionModel)
+    from studio.motion.collision_kernel import KernelData
 
 SPHERES_PATH = ROBOTS_DIR / "ur10_collision_spheres.json"
 #: Clearance every sphere keeps from every obstacle (metres), on top of the fitted shapes.
@@ -370,6 +373,7 @@ class CollisionModel:
                     ib.append(j)
         self._ia, self._ib = np.array(ia, dtype=int), np.array(ib, dtype=int)
         self._pair_reach = (radii[self._ia] + radii[self._ib]) ** 2
+        self._kernel: KernelData | None = None
 
     def _init_boxes(self, kin: UR10Kinematics, links: np.ndarray, radii: np.ndarray) -> None:
         """Every box as a DH-base -> box-frame affine, stacked, with the clearance each keeps."""
@@ -422,6 +426,43 @@ class CollisionModel:
         self._group_members = members
         self._group_offset = np.array(g_offset)  # (G, B)
 
+    def _compiled(self) -> KernelData:
+        """The arrays the compiled check reads (see :mod:`studio.motion.collision_kernel`),
+        made at the first check: importing numba and loading the cached kernel take about a
+        second, which the commands that never check a motion should not pay."""
+        if self._kernel is None:
+            self._kernel = self._kernel_data()
+        return self._kernel
+
+    def _kernel_data(self) -> KernelData:
+        from studio.motion.collision_kernel import KernelData
+
+        sph, groups = self.spheres, self._groups
+        n_boxes = len(self.obstacles)
+        f64 = np.float64
+        return KernelData(
+            dh=np.ascontiguousarray(np.vstack([_CA, _SA, _A, _D]), dtype=f64),
+            centers=np.ascontiguousarray(sph.centers, dtype=f64),
+            frame=np.minimum(sph.links, 6).astype(np.int64),
+            moving=self._moving.astype(np.int64),
+            offset=np.ascontiguousarray(
+                self._offset.reshape(len(self._moving), n_boxes), dtype=f64
+            ),
+            box_rot=np.ascontiguousarray(self._box_rot, dtype=f64),
+            box_pos=np.ascontiguousarray(self._box_pos, dtype=f64),
+            half=np.ascontiguousarray(self._half, dtype=f64),
+            group_centers=np.ascontiguousarray(groups.centers, dtype=f64),
+            group_frame=np.minimum(groups.links, 6).astype(np.int64),
+            group_offset=np.ascontiguousarray(
+                self._group_offset.reshape(len(groups.radii), n_boxes), dtype=f64
+            ),
+            group_start=np.cumsum([0] + [len(m) for m in self._group_members]).astype(np.int64),
+            group_members=np.concatenate(self._group_members).astype(np.int64),
+            pair_a=self._ia.astype(np.int64),
+            pair_b=self._ib.astype(np.int64),
+            pair_reach=np.ascontiguousarray(self._pair_reach, dtype=f64),
+        )
+
     @staticmethod
     def of_cell(
         kin: UR10Kinematics,
@@ -456,27 +497,10 @@ class CollisionModel:
         return None
 
     def free(self, qs: np.ndarray) -> np.ndarray:
-        """For a batch of configurations (N, 6): which are collision-free."""
-        frames = _dh_frames(np.asarray(qs, dtype=float))
-        world = _sphere_centers(self.spheres, frames)
-        ok = self._self_free(world)
-        if self._half.size:
-            ok &= self._obstacles_free(world, frames)
-        return ok
+        """For a batch of configurations (N, 6): which are collision-free (compiled)."""
+        from studio.motion.collision_kernel import batch_free
 
-    def _obstacles_free(self, world: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        """Broad phase on the groups' balls, then the spheres of the groups near a box."""
-        near = self._box_distance(_sphere_centers(self._groups, frames), self._group_offset)
-        cand = np.argwhere((near < 0.0).any(axis=0))  # (group, box) pairs near in any config
-        if not len(cand):
-            return np.ones(world.shape[0], dtype=bool)
-        spheres = np.concatenate([self._group_members[g] for g, _ in cand])
-        boxes = np.concatenate([np.full(len(self._group_members[g]), b) for g, b in cand])
-        c = world[:, self._moving[spheres]] - self._box_pos[boxes]  # (N, K, 3)
-        local = np.einsum("kij,nkj->nki", self._box_rot[boxes], c)
-        outside = np.maximum(np.abs(local) - self._half[boxes], 0.0)
-        reach = self._offset[spheres, boxes]
-        return np.all((outside * outside).sum(axis=-1) >= reach * np.abs(reach), axis=1)
+        return batch_free(self._compiled(), np.asarray(qs, dtype=float).reshape(-1, 6))
 
     def _box_distance(self, centers: np.ndarray, offset: np.ndarray) -> np.ndarray:
         """Distance of each centre (N, G, 3) from each box's surface, less ``offset`` (G, B)."""
@@ -489,19 +513,16 @@ class CollisionModel:
     def segment_free(
         self, q0: Sequence[float] | np.ndarray, q1: Sequence[float] | np.ndarray
     ) -> bool:
-        """The straight joint-space segment from ``q0`` to ``q1``, checked every SEGMENT_STEP."""
-        a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-        n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-        return bool(self.free(a + np.outer(np.linspace(0.0, 1.0, n + 1), b - a)).all())
+        """The straight joint-space segment from ``q0`` to ``q1``, checked every SEGMENT_STEP
+        (coarse to fine, stopping at the first sample that collides)."""
+        return self.path_free(np.vstack([np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)]))
 
-    def path_free(self, path: Sequence[Sequence[float]]) -> bool:
-        """Whether a joint path (straight segments) touches nothing: one batched check."""
-        samples = [np.asarray(path[0], dtype=float)[None]]
-        for q0, q1 in zip(path[:-1], path[1:], strict=True):
-            a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-            n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-            samples.append(a + np.outer(np.linspace(0.0, 1.0, n + 1)[1:], b - a))
-        return bool(self.free(np.vstack(samples)).all())
+    def path_free(self, path: Sequence[Sequence[float]] | np.ndarray) -> bool:
+        """Whether a joint path (straight segments) touches nothing, every SEGMENT_STEP."""
+        from studio.motion.collision_kernel import path_free
+
+        qs = np.asarray(path, dtype=float).reshape(-1, 6)
+        return path_free(self._compiled(), qs, SEGMENT_STEP)
 
     def path_hits(self, path: Sequence[Sequence[float]]) -> str | None:
         """The first obstacle a joint path (straight segments) touches, else None."""

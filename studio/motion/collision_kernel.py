@@ -1,0 +1,248 @@
+"""The collision check compiled (numba): the UR-10's forward kinematics, its spheres against
+the obstacles' boxes and against each other, one configuration at a time with an early exit.
+
+Why compiled: the planner asks about one state at a time (OMPL's validity callback) and
+about short edges, where numpy pays its per-operation overhead (microseconds on arrays of a
+few hundred numbers) twenty times over; compiled, a state costs about a microsecond, and an
+edge stops at its first colliding sample. The arrays come from
+:class:`studio.motion.collision.CollisionModel`, which keeps a numpy formulation of the
+same test for naming what a configuration hits (and a test keeps the two equal).
+Compiled once and cached on disk (``cache=True``): later processes load it in a blink.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+
+@dataclass(frozen=True)
+class KernelData:
+    """Everything the compiled check reads, as contiguous float64/int64 arrays.
+
+    Spheres are in their link's DH frame (link 7 and 8 ride on frame 6); boxes in the DH
+    base frame. ``offset[m, b]``: the distance moving sphere ``m`` keeps from box ``b``'s
+    surface (its radius plus the clearance, negative where it may graze).
+    """
+
+    dh: np.ndarray  # (4, 6): cos alpha, sin alpha, a, d
+    centers: np.ndarray  # (S, 3)
+    frame: np.ndarray  # (S,) DH frame each sphere rides on
+    moving: np.ndarray  # (M,) sphere index of each sphere checked against the boxes
+    offset: np.ndarray  # (M, B)
+    box_rot: np.ndarray  # (B, 3, 3) DH base -> box axes
+    box_pos: np.ndarray  # (B, 3)
+    half: np.ndarray  # (B, 3)
+    group_centers: np.ndarray  # (G, 3)
+    group_frame: np.ndarray  # (G,)
+    group_offset: np.ndarray  # (G, B)
+    group_start: np.ndarray  # (G + 1,) members of group g: group_members[start[g]:start[g+1]]
+    group_members: np.ndarray  # (M,) positions in ``moving``
+    pair_a: np.ndarray  # (P,) sphere indices of the self-collision pairs
+    pair_b: np.ndarray  # (P,)
+    pair_reach: np.ndarray  # (P,) squared sum of the two radii
+
+
+@njit(cache=True)
+def _frames(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """DH frames 0..6 as (7, 3, 4) affines in the DH base frame."""
+    for r in range(3):
+        for c in range(4):
+            out[0, r, c] = 1.0 if r == c else 0.0
+    for i in range(6):
+        ct, st = math.cos(q[i]), math.sin(q[i])
+        ca, sa, a, d = dh[0, i], dh[1, i], dh[2, i], dh[3, i]
+        m00, m01, m02, m03 = ct, -st * ca, st * sa, a * ct
+        m10, m11, m12, m13 = st, ct * ca, -ct * sa, a * st
+        m21, m22, m23 = sa, ca, d
+        for r in range(3):
+            p0, p1, p2, p3 = out[i, r, 0], out[i, r, 1], out[i, r, 2], out[i, r, 3]
+            out[i + 1, r, 0] = p0 * m00 + p1 * m10
+            out[i + 1, r, 1] = p0 * m01 + p1 * m11 + p2 * m21
+            out[i + 1, r, 2] = p0 * m02 + p1 * m12 + p2 * m22
+            out[i + 1, r, 3] = p0 * m03 + p1 * m13 + p2 * m23 + p3
+
+
+@njit(cache=True)
+def _place(f: np.ndarray, c: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """A point ``c`` (3,) in frame ``f`` (3, 4), in the base frame."""
+    for r in range(3):
+        out[r] = f[r, 0] * c[0] + f[r, 1] * c[1] + f[r, 2] * c[2] + f[r, 3]
+
+
+@njit(cache=True)
+def _closer(
+    p: np.ndarray, rot: np.ndarray, pos: np.ndarray, half: np.ndarray, keep: float
+) -> bool:  # pragma: no cover
+    """Whether point ``p`` is nearer than ``keep`` to the box's surface (or inside it)."""
+    if keep <= 0.0:
+        return False
+    d2 = 0.0
+    for r in range(3):
+        local = (
+            rot[r, 0] * (p[0] - pos[0]) + rot[r, 1] * (p[1] - pos[1]) + rot[r, 2] * (p[2] - pos[2])
+        )
+        out = abs(local) - half[r]
+        if out > 0.0:
+            d2 += out * out
+    return d2 < keep * keep
+
+
+@njit(cache=True)
+def _state_free(
+    q: np.ndarray,
+    dh: np.ndarray,
+    centers: np.ndarray,
+    frame: np.ndarray,
+    moving: np.ndarray,
+    offset: np.ndarray,
+    box_rot: np.ndarray,
+    box_pos: np.ndarray,
+    half: np.ndarray,
+    group_centers: np.ndarray,
+    group_frame: np.ndarray,
+    group_offset: np.ndarray,
+    group_start: np.ndarray,
+    group_members: np.ndarray,
+    pair_a: np.ndarray,
+    pair_b: np.ndarray,
+    pair_reach: np.ndarray,
+    frames: np.ndarray,
+    world: np.ndarray,
+) -> bool:  # pragma: no cover
+    """One configuration: boxes (a broad phase on the groups' balls), then the arm itself."""
+    _frames(q, dh, frames)
+    for s in range(centers.shape[0]):
+        _place(frames[frame[s]], centers[s], world[s])
+    p = np.empty(3)
+    for g in range(group_centers.shape[0]):
+        _place(frames[group_frame[g]], group_centers[g], p)
+        for b in range(half.shape[0]):
+            if not _closer(p, box_rot[b], box_pos[b], half[b], group_offset[g, b]):
+                continue
+            for k in range(group_start[g], group_start[g + 1]):
+                m = group_members[k]
+                if _closer(world[moving[m]], box_rot[b], box_pos[b], half[b], offset[m, b]):
+                    return False
+    for k in range(pair_a.shape[0]):
+        i, j = pair_a[k], pair_b[k]
+        dx = world[i, 0] - world[j, 0]
+        dy = world[i, 1] - world[j, 1]
+        dz = world[i, 2] - world[j, 2]
+        if dx * dx + dy * dy + dz * dz < pair_reach[k]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _batch_free(
+    qs: np.ndarray,
+    dh: np.ndarray,
+    centers: np.ndarray,
+    frame: np.ndarray,
+    moving: np.ndarray,
+    offset: np.ndarray,
+    box_rot: np.ndarray,
+    box_pos: np.ndarray,
+    half: np.ndarray,
+    group_centers: np.ndarray,
+    group_frame: np.ndarray,
+    group_offset: np.ndarray,
+    group_start: np.ndarray,
+    group_members: np.ndarray,
+    pair_a: np.ndarray,
+    pair_b: np.ndarray,
+    pair_reach: np.ndarray,
+) -> np.ndarray:  # pragma: no cover
+    frames = np.empty((7, 3, 4))
+    world = np.empty((centers.shape[0], 3))
+    ok = np.empty(qs.shape[0], dtype=np.bool_)
+    for n in range(qs.shape[0]):
+        ok[n] = _state_free(
+            qs[n], dh, centers, frame, moving, offset, box_rot, box_pos, half,
+            group_centers, group_frame, group_offset, group_start, group_members,
+            pair_a, pair_b, pair_reach, frames, world,
+        )  # fmt: skip
+    return ok
+
+
+@njit(cache=True)
+def _path_free(
+    path: np.ndarray,
+    step: float,
+    dh: np.ndarray,
+    centers: np.ndarray,
+    frame: np.ndarray,
+    moving: np.ndarray,
+    offset: np.ndarray,
+    box_rot: np.ndarray,
+    box_pos: np.ndarray,
+    half: np.ndarray,
+    group_centers: np.ndarray,
+    group_frame: np.ndarray,
+    group_offset: np.ndarray,
+    group_start: np.ndarray,
+    group_members: np.ndarray,
+    pair_a: np.ndarray,
+    pair_b: np.ndarray,
+    pair_reach: np.ndarray,
+) -> bool:  # pragma: no cover
+    """Straight segments between the rows of ``path``, each sampled every ``step`` (max over
+    the joints) as ``linspace(0, 1, n + 1)``; the samples visited coarse to fine (the ends,
+    then halves, quarters...), so a blocked segment is found after a few."""
+    frames = np.empty((7, 3, 4))
+    world = np.empty((centers.shape[0], 3))
+    q = np.empty(6)
+    for e in range(path.shape[0] - 1):
+        a, b = path[e], path[e + 1]
+        span = 0.0
+        for j in range(6):
+            span = max(span, abs(b[j] - a[j]))
+        n = max(1, int(math.ceil(span / step)))
+        stride = 1
+        while stride < n:
+            stride *= 2
+        i, level = n, stride  # first the end, then the start, then odd multiples of each stride
+        while True:
+            t = i / n
+            for j in range(6):
+                q[j] = a[j] + t * (b[j] - a[j])
+            if not _state_free(
+                q, dh, centers, frame, moving, offset, box_rot, box_pos, half,
+                group_centers, group_frame, group_offset, group_start, group_members,
+                pair_a, pair_b, pair_reach, frames, world,
+            ):  # fmt: skip
+                return False
+            if i == n:
+                i = 0
+                continue
+            i += 2 * level
+            while i >= n:
+                level //= 2
+                if level == 0:
+                    break
+                i = level
+            if level == 0:
+                break
+    return True
+
+
+def _args(k: KernelData) -> tuple[np.ndarray, ...]:
+    return (
+        k.dh, k.centers, k.frame, k.moving, k.offset, k.box_rot, k.box_pos, k.half,
+        k.group_centers, k.group_frame, k.group_offset, k.group_start, k.group_members,
+        k.pair_a, k.pair_b, k.pair_reach,
+    )  # fmt: skip
+
+
+def batch_free(k: KernelData, qs: np.ndarray) -> np.ndarray:
+    """For configurations (N, 6): which are free, a bool array."""
+    return np.asarray(_batch_free(np.ascontiguousarray(qs, dtype=np.float64), *_args(k)))
+
+
+def path_free(k: KernelData, path: np.ndarray, step: float) -> bool:
+    """Whether every sample of the straight segments through ``path`` (K, 6) is free."""
+    return bool(_path_free(np.ascontiguousarray(path, dtype=np.float64), step, *_args(k)))
