@@ -439,28 +439,22 @@ class CollisionModel:
 
         sph, groups = self.spheres, self._groups
         n_boxes = len(self.obstacles)
-        f64 = np.float64
-        return KernelData(
-            dh=np.ascontiguousarray(np.vstack([_CA, _SA, _A, _D]), dtype=f64),
-            centers=np.ascontiguousarray(sph.centers, dtype=f64),
-            frame=np.minimum(sph.links, 6).astype(np.int64),
-            moving=self._moving.astype(np.int64),
-            offset=np.ascontiguousarray(
-                self._offset.reshape(len(self._moving), n_boxes), dtype=f64
-            ),
-            box_rot=np.ascontiguousarray(self._box_rot, dtype=f64),
-            box_pos=np.ascontiguousarray(self._box_pos, dtype=f64),
-            half=np.ascontiguousarray(self._half, dtype=f64),
-            group_centers=np.ascontiguousarray(groups.centers, dtype=f64),
-            group_frame=np.minimum(groups.links, 6).astype(np.int64),
-            group_offset=np.ascontiguousarray(
-                self._group_offset.reshape(len(groups.radii), n_boxes), dtype=f64
-            ),
-            group_start=np.cumsum([0] + [len(m) for m in self._group_members]).astype(np.int64),
-            group_members=np.concatenate(self._group_members).astype(np.int64),
-            pair_a=self._ia.astype(np.int64),
-            pair_b=self._ib.astype(np.int64),
-            pair_reach=np.ascontiguousarray(self._pair_reach, dtype=f64),
+        return KernelData.pack(
+            dh=np.vstack([_CA, _SA, _A, _D]),
+            centers=sph.centers,
+            frame=np.minimum(sph.links, 6),
+            moving=self._moving,
+            offset=self._offset.reshape(len(self._moving), n_boxes),
+            box_rot=self._box_rot,
+            box_pos=self._box_pos,
+            half=self._half,
+            group_centers=groups.centers,
+            group_frame=np.minimum(groups.links, 6),
+            group_offset=self._group_offset.reshape(len(groups.radii), n_boxes),
+            group_members=self._group_members,
+            pair_a=self._ia,
+            pair_b=self._ib,
+            pair_reach=self._pair_reach,
         )
 
     @staticmethod

@@ -21,29 +21,89 @@ from numba import njit
 
 @dataclass(frozen=True)
 class KernelData:
-    """Everything the compiled check reads, as contiguous float64/int64 arrays.
+    """Everything the compiled check reads, packed in one float64 and one int64 array: numba
+    checks the type of every argument on every call (about 0.4 us each), and a state costs
+    about a microsecond, so the check takes two arrays rather than sixteen.
 
     Spheres are in their link's DH frame (link 7 and 8 ride on frame 6); boxes in the DH
     base frame. ``offset[m, b]``: the distance moving sphere ``m`` keeps from box ``b``'s
     surface (its radius plus the clearance, negative where it may graze).
     """
 
-    dh: np.ndarray  # (4, 6): cos alpha, sin alpha, a, d
-    centers: np.ndarray  # (S, 3)
-    frame: np.ndarray  # (S,) DH frame each sphere rides on
-    moving: np.ndarray  # (M,) sphere index of each sphere checked against the boxes
-    offset: np.ndarray  # (M, B)
-    box_rot: np.ndarray  # (B, 3, 3) DH base -> box axes
-    box_pos: np.ndarray  # (B, 3)
-    half: np.ndarray  # (B, 3)
-    group_centers: np.ndarray  # (G, 3)
-    group_frame: np.ndarray  # (G,)
-    group_offset: np.ndarray  # (G, B)
-    group_start: np.ndarray  # (G + 1,) members of group g: group_members[start[g]:start[g+1]]
-    group_members: np.ndarray  # (M,) positions in ``moving``
-    pair_a: np.ndarray  # (P,) sphere indices of the self-collision pairs
-    pair_b: np.ndarray  # (P,)
-    pair_reach: np.ndarray  # (P,) squared sum of the two radii
+    floats: np.ndarray
+    ints: np.ndarray
+
+    @staticmethod
+    def pack(
+        dh: np.ndarray,  # (4, 6): cos alpha, sin alpha, a, d
+        centers: np.ndarray,  # (S, 3)
+        frame: np.ndarray,  # (S,) DH frame each sphere rides on
+        moving: np.ndarray,  # (M,) sphere index of each sphere checked against the boxes
+        offset: np.ndarray,  # (M, B)
+        box_rot: np.ndarray,  # (B, 3, 3) DH base -> box axes
+        box_pos: np.ndarray,  # (B, 3)
+        half: np.ndarray,  # (B, 3)
+        group_centers: np.ndarray,  # (G, 3) balls around neighbouring moving spheres
+        group_frame: np.ndarray,  # (G,)
+        group_offset: np.ndarray,  # (G, B)
+        group_members: list[np.ndarray],  # positions in ``moving`` of each group's spheres
+        pair_a: np.ndarray,  # (P,) sphere indices of the self-collision pairs
+        pair_b: np.ndarray,  # (P,)
+        pair_reach: np.ndarray,  # (P,) squared sum of the two radii
+    ) -> KernelData:
+        sizes = [len(centers), len(moving), len(half), len(group_centers), len(pair_a)]
+        start = np.cumsum([0] + [len(m) for m in group_members])
+        members = np.concatenate(group_members) if group_members else np.zeros(0)
+        ints = [sizes, frame, moving, group_frame, start, members, pair_a, pair_b]
+        floats = [dh, centers, offset, box_rot, box_pos, half, group_centers, group_offset]
+        return KernelData(
+            np.concatenate(
+                [np.ravel(np.asarray(a, dtype=np.float64)) for a in floats + [pair_reach]]
+            ),
+            np.concatenate([np.ravel(np.asarray(a, dtype=np.int64)) for a in ints]),
+        )
+
+
+@njit(cache=True)
+def _unpack(fl: np.ndarray, it: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma: no cover
+    """The views :meth:`KernelData.pack` laid out, in its order."""
+    s, m, b, g, p = it[0], it[1], it[2], it[3], it[4]
+    i = 5
+    frame = it[i : i + s]
+    i += s
+    moving = it[i : i + m]
+    i += m
+    group_frame = it[i : i + g]
+    i += g
+    group_start = it[i : i + g + 1]
+    i += g + 1
+    group_members = it[i : i + m]
+    i += m
+    pair_a = it[i : i + p]
+    i += p
+    pair_b = it[i : i + p]
+    j = 0
+    dh = fl[j : j + 24].reshape(4, 6)
+    j += 24
+    centers = fl[j : j + 3 * s].reshape(s, 3)
+    j += 3 * s
+    offset = fl[j : j + m * b].reshape(m, b)
+    j += m * b
+    box_rot = fl[j : j + 9 * b].reshape(b, 3, 3)
+    j += 9 * b
+    box_pos = fl[j : j + 3 * b].reshape(b, 3)
+    j += 3 * b
+    half = fl[j : j + 3 * b].reshape(b, 3)
+    j += 3 * b
+    group_centers = fl[j : j + 3 * g].reshape(g, 3)
+    j += 3 * g
+    group_offset = fl[j : j + g * b].reshape(g, b)
+    j += g * b
+    pair_reach = fl[j : j + p]
+    return (
+        dh, centers, frame, moving, offset, box_rot, box_pos, half, group_centers,
+        group_frame, group_offset, group_start, group_members, pair_a, pair_b, pair_reach,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -93,27 +153,13 @@ def _closer(
 
 @njit(cache=True)
 def _state_free(
-    q: np.ndarray,
-    dh: np.ndarray,
-    centers: np.ndarray,
-    frame: np.ndarray,
-    moving: np.ndarray,
-    offset: np.ndarray,
-    box_rot: np.ndarray,
-    box_pos: np.ndarray,
-    half: np.ndarray,
-    group_centers: np.ndarray,
-    group_frame: np.ndarray,
-    group_offset: np.ndarray,
-    group_start: np.ndarray,
-    group_members: np.ndarray,
-    pair_a: np.ndarray,
-    pair_b: np.ndarray,
-    pair_reach: np.ndarray,
-    frames: np.ndarray,
-    world: np.ndarray,
+    q: np.ndarray, d: tuple[np.ndarray, ...], frames: np.ndarray, world: np.ndarray
 ) -> bool:  # pragma: no cover
-    """One configuration: boxes (a broad phase on the groups' balls), then the arm itself."""
+    """One configuration: boxes (a broad phase on the groups' balls), then the arm itself.
+    ``d``: the views of :func:`_unpack`; ``frames`` and ``world`` are scratch space."""
+    dh, centers, frame, moving, offset, box_rot, box_pos, half = d[:8]
+    group_centers, group_frame, group_offset, group_start, group_members = d[8:13]
+    pair_a, pair_b, pair_reach = d[13:]
     _frames(q, dh, frames)
     for s in range(centers.shape[0]):
         _place(frames[frame[s]], centers[s], world[s])
@@ -138,63 +184,26 @@ def _state_free(
 
 
 @njit(cache=True)
-def _batch_free(
-    qs: np.ndarray,
-    dh: np.ndarray,
-    centers: np.ndarray,
-    frame: np.ndarray,
-    moving: np.ndarray,
-    offset: np.ndarray,
-    box_rot: np.ndarray,
-    box_pos: np.ndarray,
-    half: np.ndarray,
-    group_centers: np.ndarray,
-    group_frame: np.ndarray,
-    group_offset: np.ndarray,
-    group_start: np.ndarray,
-    group_members: np.ndarray,
-    pair_a: np.ndarray,
-    pair_b: np.ndarray,
-    pair_reach: np.ndarray,
-) -> np.ndarray:  # pragma: no cover
+def _batch_free(qs: np.ndarray, fl: np.ndarray, it: np.ndarray) -> np.ndarray:  # pragma: no cover
+    d = _unpack(fl, it)
     frames = np.empty((7, 3, 4))
-    world = np.empty((centers.shape[0], 3))
+    world = np.empty((d[1].shape[0], 3))
     ok = np.empty(qs.shape[0], dtype=np.bool_)
     for n in range(qs.shape[0]):
-        ok[n] = _state_free(
-            qs[n], dh, centers, frame, moving, offset, box_rot, box_pos, half,
-            group_centers, group_frame, group_offset, group_start, group_members,
-            pair_a, pair_b, pair_reach, frames, world,
-        )  # fmt: skip
+        ok[n] = _state_free(qs[n], d, frames, world)
     return ok
 
 
 @njit(cache=True)
 def _path_free(
-    path: np.ndarray,
-    step: float,
-    dh: np.ndarray,
-    centers: np.ndarray,
-    frame: np.ndarray,
-    moving: np.ndarray,
-    offset: np.ndarray,
-    box_rot: np.ndarray,
-    box_pos: np.ndarray,
-    half: np.ndarray,
-    group_centers: np.ndarray,
-    group_frame: np.ndarray,
-    group_offset: np.ndarray,
-    group_start: np.ndarray,
-    group_members: np.ndarray,
-    pair_a: np.ndarray,
-    pair_b: np.ndarray,
-    pair_reach: np.ndarray,
+    path: np.ndarray, step: float, fl: np.ndarray, it: np.ndarray
 ) -> bool:  # pragma: no cover
     """Straight segments between the rows of ``path``, each sampled every ``step`` (max over
     the joints) as ``linspace(0, 1, n + 1)``; the samples visited coarse to fine (the ends,
     then halves, quarters...), so a blocked segment is found after a few."""
+    d = _unpack(fl, it)
     frames = np.empty((7, 3, 4))
-    world = np.empty((centers.shape[0], 3))
+    world = np.empty((d[1].shape[0], 3))
     q = np.empty(6)
     for e in range(path.shape[0] - 1):
         a, b = path[e], path[e + 1]
@@ -210,11 +219,7 @@ def _path_free(
             t = i / n
             for j in range(6):
                 q[j] = a[j] + t * (b[j] - a[j])
-            if not _state_free(
-                q, dh, centers, frame, moving, offset, box_rot, box_pos, half,
-                group_centers, group_frame, group_offset, group_start, group_members,
-                pair_a, pair_b, pair_reach, frames, world,
-            ):  # fmt: skip
+            if not _state_free(q, d, frames, world):
                 return False
             if i == n:
                 i = 0
@@ -230,19 +235,11 @@ def _path_free(
     return True
 
 
-def _args(k: KernelData) -> tuple[np.ndarray, ...]:
-    return (
-        k.dh, k.centers, k.frame, k.moving, k.offset, k.box_rot, k.box_pos, k.half,
-        k.group_centers, k.group_frame, k.group_offset, k.group_start, k.group_members,
-        k.pair_a, k.pair_b, k.pair_reach,
-    )  # fmt: skip
-
-
 def batch_free(k: KernelData, qs: np.ndarray) -> np.ndarray:
     """For configurations (N, 6): which are free, a bool array."""
-    return np.asarray(_batch_free(np.ascontiguousarray(qs, dtype=np.float64), *_args(k)))
+    return np.asarray(_batch_free(np.ascontiguousarray(qs, dtype=np.float64), k.floats, k.ints))
 
 
 def path_free(k: KernelData, path: np.ndarray, step: float) -> bool:
     """Whether every sample of the straight segments through ``path`` (K, 6) is free."""
-    return bool(_path_free(np.ascontiguousarray(path, dtype=np.float64), step, *_args(k)))
+    return bool(_path_free(np.ascontiguousarray(path, dtype=np.float64), step, k.floats, k.ints))

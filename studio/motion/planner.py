@@ -17,6 +17,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from ompl import base as ob
@@ -24,8 +25,10 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from studio.motion.collision import CollisionModel
+from studio.motion.route_kernel import shortest_route
+from studio.pose import Pose
 from studio.robot import Joints
-from studio.ur10.kinematics import LOWER, UPPER
+from studio.ur10.kinematics import LOWER, UPPER, VELOCITY_LIMITS, UR10Kinematics, travel_time
 from studio.ur10.model import HOME_JOINTS
 
 #: Seconds RRT-Connect may search before the motion is declared impossible.
@@ -38,6 +41,19 @@ LIFT_RANGE = (-math.pi, 0.0)
 
 #: The folded arm the hub moves pass through (the home pose's shoulder, elbow and wrists).
 TUCKED: Joints = tuple(HOME_JOINTS)
+#: The arm standing straight up (shoulder and elbow): where the arm changes branch (elbow up
+#: or down, over the shoulder), with the wrists of either end or of home.
+UPRIGHT = (-math.pi / 2, 0.0)
+#: Where the TCP backs off to before a hub move (m toward the base's axis, m up): out of
+#: a cabinet or from under a shelf.
+ESCAPES = ((0.0, 0.3), (0.4, 0.0), (0.35, 0.3))
+#: The via points along each escape: the joint line between neighbours stays near the TCP's
+#: straight line (a cabinet's walls leave a few centimetres).
+ESCAPE_STEPS = 4
+#: Seconds a via point costs on top of its joints' travel time: fewer corners for the same time.
+VIA_COST = 0.1
+#: Routes the hub roadmap tries before the search takes over.
+MAX_ROUTES = 400
 
 ou.setLogLevel(ou.LogLevel.LOG_WARN)
 ou.RNG.setSeed(12)  # repeatable plans: the same scene and task give the same motion
@@ -122,14 +138,82 @@ def plan_path(
 
 
 def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints] | None:
-    """Tuck in, turn, reach out: the arm folded as at home over the start's, then the goal's
-    base angle. Most moves between a shelf, a cabinet and a bin are free that way, and
-    checking three straight segments costs far less than a search."""
-    tuck_a, tuck_b = (q0[0], *TUCKED[1:]), (q1[0], *TUCKED[1:])
-    for hubs in ([tuck_a, tuck_b], [tuck_a], [tuck_b]):
-        path = [q0, *hubs, q1]
-        if model.path_free(path):
-            return shortcut(model, path)
+    """Back out, tuck in or stand up, turn, reach: the shortest way through a small roadmap of
+    the poses a person would move the arm through (see :func:`_hubs`), its edges checked
+    lazily (only those on the shortest route so far). Most moves between a shelf, a cabinet
+    and a bin are found so, in a few straight segments, for far less than a search."""
+    nodes = [q0, q1, *_hubs(model, q0, q1)]
+    route = _lazy_shortest_route(model, np.array(nodes))
+    return None if route is None else shortcut(model, [nodes[i] for i in route])
+
+
+def _hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints]:
+    """The roadmap's poses: each end's TCP backed off (toward the base's axis and up, on the
+    same arm branch), and over each end's base angle the arm tucked as at home and standing
+    straight up, each in every IK branch (elbow up or down, wrist flipped, over the
+    shoulder) that is free."""
+    kin = model.kin
+    out: list[Joints] = []
+    axis = kin.world_from_dh[:3, 3]
+    for q in (q0, q1):
+        tcp = kin.fk(q)
+        inward = axis[:2] - np.asarray(tcp.position[:2])
+        inward /= max(float(np.linalg.norm(inward)), 1e-9)
+        for back, up in ESCAPES:  # in short steps, each solved near the last: a straight line
+            step, near = np.array([*(inward * back), up]) / ESCAPE_STEPS, q
+            for k in range(1, ESCAPE_STEPS + 1):
+                p = np.asarray(tcp.position) + k * step
+                ik = kin.ik(Pose((float(p[0]), float(p[1]), float(p[2])), tcp.wxyz), near)
+                if ik.joints is None or travel_time(ik.joints, near) > 0.5:
+                    break  # out of reach, or the arm would change branch
+                near = ik.joints
+                out.append(near)
+    wrists = dict.fromkeys((q0[3:], q1[3:], TUCKED[3:]))
+    for base in dict.fromkeys((q0[0], q1[0])):
+        out += [(base + h[0], *h[1:]) for h in _hub_branches()]
+        out += [(base, *UPRIGHT, *w) for w in wrists]
+    lo, hi = _bounds(np.asarray(q0), np.asarray(q1))
+    inside = [
+        h for h in dict.fromkeys(out) if np.all(np.asarray(h) >= lo) and np.all(np.asarray(h) <= hi)
+    ]
+    if not inside:
+        return []
+    ok = model.free(np.array(inside))
+    return [h for h, f in zip(inside, ok, strict=True) if f]
+
+
+@lru_cache(maxsize=1)
+def _hub_branches() -> tuple[Joints, ...]:
+    """The tucked arm over base angle 0, in every IK branch: the same joint vectors whatever
+    the base angle and wherever the robot stands (only the base turns)."""
+    kin = UR10Kinematics()
+    hub = (0.0, *TUCKED[1:])
+    return tuple(_joints(np.asarray(s)) for s in kin.ik(kin.fk(hub), hub).solutions)
+
+
+def _lazy_shortest_route(model: CollisionModel, nodes: np.ndarray) -> list[int] | None:
+    """The quickest route from node 0 to node 1 over straight edges that are free (LazyPRM's
+    idea: find the shortest route assuming every edge free, check its edges, drop a blocked
+    one, again). Edge cost: the slowest joint's travel time, plus a little per via point."""
+    gap = np.abs(nodes[:, None, :] - nodes[None, :, :]) / np.asarray(VELOCITY_LIMITS)
+    cost = gap.max(axis=-1) + VIA_COST
+    np.fill_diagonal(cost, np.inf)
+    known_free: set[tuple[int, int]] = set()
+    for _ in range(MAX_ROUTES):
+        route = shortest_route(cost, 0, 1)
+        if route is None:
+            return None
+        blocked = False  # every edge of the route checked: fewer rounds
+        for i, j in zip(route[:-1], route[1:], strict=True):
+            if (i, j) in known_free:
+                continue
+            if model.segment_free(nodes[i], nodes[j]):
+                known_free |= {(i, j), (j, i)}
+            else:
+                cost[i, j] = cost[j, i] = np.inf
+                blocked = True
+        if not blocked:
+            return route
     return None
 
 
