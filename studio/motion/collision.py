@@ -455,7 +455,33 @@ class CollisionModel:
             pair_a=self._ia,
             pair_b=self._ib,
             pair_reach=self._pair_reach,
+            **self._link_balls(),
         )
+
+    def _link_balls(self) -> dict[str, np.ndarray]:
+        """The broad phase's first level: one ball per link around its groups' balls (the
+        groups are in link order), and each box's axis-aligned bounds in the DH base frame."""
+        groups, n_boxes = self._groups, len(self.obstacles)
+        g_offset = self._group_offset.reshape(len(groups.radii), n_boxes)
+        links = list(dict.fromkeys(int(v) for v in groups.links))
+        centers, offsets, starts = [], [], [0]
+        for link in links:
+            idx = np.flatnonzero(groups.links == link)
+            assert idx[-1] - idx[0] == len(idx) - 1, "groups are in link order"
+            c = groups.centers[idx].mean(axis=0)
+            reach = np.linalg.norm(groups.centers[idx] - c, axis=1)[:, None] + g_offset[idx]
+            centers.append(c)
+            offsets.append(reach.max(axis=0) if len(idx) else np.zeros(n_boxes))
+            starts.append(int(idx[-1]) + 1)
+        extent = np.abs(self._box_rot.transpose(0, 2, 1)) @ self._half[:, :, None]
+        return {
+            "link_centers": np.array(centers).reshape(-1, 3),
+            "link_frame": np.minimum(np.array(links, dtype=int), 6),
+            "link_offset": np.array(offsets).reshape(len(links), n_boxes),
+            "link_start": np.array(starts),
+            "box_lo": self._box_pos - extent[..., 0],
+            "box_hi": self._box_pos + extent[..., 0],
+        }
 
     @staticmethod
     def of_cell(
@@ -503,6 +529,10 @@ class CollisionModel:
         local = (np.einsum("nsj,jk->nsk", centers, m[:3]) + m[3]).reshape(n, g, -1, 3)
         outside = np.maximum(np.abs(local) - self._half, 0.0)
         return np.sqrt((outside * outside).sum(axis=-1)) - offset
+
+    def state_free(self, q: Sequence[float] | np.ndarray) -> bool:
+        """Whether one configuration is collision-free (the planner's per-state question)."""
+        return bool(self.free(np.asarray(q, dtype=float))[0])
 
     def segment_free(
         self, q0: Sequence[float] | np.ndarray, q1: Sequence[float] | np.ndarray

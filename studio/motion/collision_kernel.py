@@ -50,16 +50,24 @@ class KernelData:
         pair_a: np.ndarray,  # (P,) sphere indices of the self-collision pairs
         pair_b: np.ndarray,  # (P,)
         pair_reach: np.ndarray,  # (P,) squared sum of the two radii
+        link_centers: np.ndarray,  # (L, 3) one ball per link around its groups' balls
+        link_frame: np.ndarray,  # (L,)
+        link_offset: np.ndarray,  # (L, B)
+        link_start: np.ndarray,  # (L + 1,) the groups of link l: link_start[l]:link_start[l+1]
+        box_lo: np.ndarray,  # (B, 3) each box's axis-aligned bounds in the DH base frame
+        box_hi: np.ndarray,  # (B, 3)
     ) -> KernelData:
+        own = np.unique(np.concatenate([pair_a, pair_b])) if len(pair_a) else np.zeros(0)
         sizes = [len(centers), len(moving), len(half), len(group_centers), len(pair_a)]
+        sizes += [len(link_centers), len(own)]
         start = np.cumsum([0] + [len(m) for m in group_members])
         members = np.concatenate(group_members) if group_members else np.zeros(0)
         ints = [sizes, frame, moving, group_frame, start, members, pair_a, pair_b]
+        ints += [link_frame, link_start, own]
         floats = [dh, centers, offset, box_rot, box_pos, half, group_centers, group_offset]
+        floats += [pair_reach, link_centers, link_offset, box_lo, box_hi]
         return KernelData(
-            np.concatenate(
-                [np.ravel(np.asarray(a, dtype=np.float64)) for a in floats + [pair_reach]]
-            ),
+            np.concatenate([np.ravel(np.asarray(a, dtype=np.float64)) for a in floats]),
             np.concatenate([np.ravel(np.asarray(a, dtype=np.int64)) for a in ints]),
         )
 
@@ -67,8 +75,8 @@ class KernelData:
 @njit(cache=True)
 def _unpack(fl: np.ndarray, it: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma: no cover
     """The views :meth:`KernelData.pack` laid out, in its order."""
-    s, m, b, g, p = it[0], it[1], it[2], it[3], it[4]
-    i = 5
+    s, m, b, g, p, n_links, n_own = it[0], it[1], it[2], it[3], it[4], it[5], it[6]
+    i = 7
     frame = it[i : i + s]
     i += s
     moving = it[i : i + m]
@@ -82,6 +90,12 @@ def _unpack(fl: np.ndarray, it: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma
     pair_a = it[i : i + p]
     i += p
     pair_b = it[i : i + p]
+    i += p
+    link_frame = it[i : i + n_links]
+    i += n_links
+    link_start = it[i : i + n_links + 1]
+    i += n_links + 1
+    own = it[i : i + n_own]
     j = 0
     dh = fl[j : j + 24].reshape(4, 6)
     j += 24
@@ -100,9 +114,18 @@ def _unpack(fl: np.ndarray, it: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma
     group_offset = fl[j : j + g * b].reshape(g, b)
     j += g * b
     pair_reach = fl[j : j + p]
+    j += p
+    link_centers = fl[j : j + 3 * n_links].reshape(n_links, 3)
+    j += 3 * n_links
+    link_offset = fl[j : j + n_links * b].reshape(n_links, b)
+    j += n_links * b
+    box_lo = fl[j : j + 3 * b].reshape(b, 3)
+    j += 3 * b
+    box_hi = fl[j : j + 3 * b].reshape(b, 3)
     return (
         dh, centers, frame, moving, offset, box_rot, box_pos, half, group_centers,
         group_frame, group_offset, group_start, group_members, pair_a, pair_b, pair_reach,
+        link_centers, link_frame, link_offset, link_start, own, box_lo, box_hi,
     )  # fmt: skip
 
 
@@ -155,24 +178,40 @@ def _closer(
 def _state_free(
     q: np.ndarray, d: tuple[np.ndarray, ...], frames: np.ndarray, world: np.ndarray
 ) -> bool:  # pragma: no cover
-    """One configuration: boxes (a broad phase on the groups' balls), then the arm itself.
-    ``d``: the views of :func:`_unpack`; ``frames`` and ``world`` are scratch space."""
+    """One configuration: boxes (a broad phase on each link's ball against each box's bounds,
+    then on the link's groups), then the arm itself. ``d``: the views of :func:`_unpack`;
+    ``frames`` and ``world`` are scratch space."""
     dh, centers, frame, moving, offset, box_rot, box_pos, half = d[:8]
     group_centers, group_frame, group_offset, group_start, group_members = d[8:13]
-    pair_a, pair_b, pair_reach = d[13:]
+    pair_a, pair_b, pair_reach = d[13:16]
+    link_centers, link_frame, link_offset, link_start, own, box_lo, box_hi = d[16:]
     _frames(q, dh, frames)
-    for s in range(centers.shape[0]):
-        _place(frames[frame[s]], centers[s], world[s])
     p = np.empty(3)
-    for g in range(group_centers.shape[0]):
-        _place(frames[group_frame[g]], group_centers[g], p)
+    c = np.empty(3)
+    for lk in range(link_centers.shape[0]):
+        _place(frames[link_frame[lk]], link_centers[lk], p)
         for b in range(half.shape[0]):
-            if not _closer(p, box_rot[b], box_pos[b], half[b], group_offset[g, b]):
+            keep = link_offset[lk, b]
+            if keep <= 0.0:
                 continue
-            for k in range(group_start[g], group_start[g + 1]):
-                m = group_members[k]
-                if _closer(world[moving[m]], box_rot[b], box_pos[b], half[b], offset[m, b]):
-                    return False
+            if (
+                p[0] < box_lo[b, 0] - keep or p[0] > box_hi[b, 0] + keep
+                or p[1] < box_lo[b, 1] - keep or p[1] > box_hi[b, 1] + keep
+                or p[2] < box_lo[b, 2] - keep or p[2] > box_hi[b, 2] + keep
+            ):  # fmt: skip
+                continue
+            for g in range(link_start[lk], link_start[lk + 1]):
+                _place(frames[group_frame[g]], group_centers[g], c)
+                if not _closer(c, box_rot[b], box_pos[b], half[b], group_offset[g, b]):
+                    continue
+                for k in range(group_start[g], group_start[g + 1]):
+                    m = group_members[k]
+                    sm = moving[m]
+                    _place(frames[frame[sm]], centers[sm], c)
+                    if _closer(c, box_rot[b], box_pos[b], half[b], offset[m, b]):
+                        return False
+    for s in own:
+        _place(frames[frame[s]], centers[s], world[s])
     for k in range(pair_a.shape[0]):
         i, j = pair_a[k], pair_b[k]
         dx = world[i, 0] - world[j, 0]

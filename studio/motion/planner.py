@@ -91,7 +91,7 @@ class _BatchedMotionValidator(ob.MotionValidator):
         self._model = model
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *_: object) -> bool:  # noqa: N802 (OMPL's name)
-        return self._model.segment_free(s1[0:6], s2[0:6])
+        return self._model.path_free(np.array([s1[0:6], s2[0:6]]))
 
 
 def _bounds(start: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -127,9 +127,7 @@ def plan_path(
         return JointPath((), reason=f"the arm starts touching {the(hit)}", blocked_by=hit)
     path = _retraced(model, [q0, *retrace], b, timeout) if retrace else None
     if path is None:
-        path = _via_hubs(model, q0, q1)
-    if path is None:
-        path = _rrt_connect(model, a, b, timeout)
+        path = _via_hubs(model, q0, q1, timeout)
     seconds = time.perf_counter() - t0
     if path is None:
         why = f"no collision-free path within {timeout:.1f} s around {the(blocked)}"
@@ -137,14 +135,56 @@ def plan_path(
     return JointPath(tuple(path), planned=True, blocked_by=blocked, seconds=seconds)
 
 
-def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints] | None:
+def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> list[Joints] | None:
     """Back out, tuck in or stand up, turn, reach: the shortest way through a small roadmap of
     the poses a person would move the arm through (see :func:`_hubs`), its edges checked
     lazily (only those on the shortest route so far). Most moves between a shelf, a cabinet
-    and a bin are found so, in a few straight segments, for far less than a search."""
-    nodes = [q0, q1, *_hubs(model, q0, q1)]
-    route = _lazy_shortest_route(model, np.array(nodes))
-    return None if route is None else shortcut(model, [nodes[i] for i in route])
+    and a bin are found so, in a few straight segments, for far less than a search.
+
+    Where the roadmap has no way, RRT-Connect searches between what it does know: from
+    every pose known reachable from the start to every pose known to reach the goal (out
+    of a cabinet to the nearest hub, say, rather than all the way to the goal)."""
+    nodes = np.array([q0, q1, *_hubs(model, q0, q1)])
+    free: set[tuple[int, int]] = set()
+    route = _lazy_shortest_route(model, nodes, free)
+    if route is None:
+        route = _bridged(model, nodes, free, timeout)
+    return None if route is None else shortcut(model, route)
+
+
+def _bridged(
+    model: CollisionModel, nodes: np.ndarray, free: set[tuple[int, int]], timeout: float
+) -> list[Joints] | None:
+    """start -> (known free edges) -> RRT-Connect -> (known free edges) -> goal."""
+    known = np.full((len(nodes), len(nodes)), np.inf)
+    for i, j in free:
+        known[i, j] = float(np.max(np.abs(nodes[i] - nodes[j])))
+    near_start, near_goal = _component(known, 0), _component(known, 1)
+    bridge = _rrt_connect(
+        model, nodes[near_start], nodes[near_goal], timeout, _bounds(nodes[0], nodes[1])
+    )
+    if bridge is None:
+        return None
+    s = near_start[_nearest(nodes[near_start], bridge[0])]
+    g = near_goal[_nearest(nodes[near_goal], bridge[-1])]
+    head, tail = shortest_route(known, 0, s), shortest_route(known, g, 1)
+    assert head is not None and tail is not None  # both within their component
+    return [_joints(nodes[i]) for i in head[:-1]] + bridge + [_joints(nodes[i]) for i in tail[1:]]
+
+
+def _component(known: np.ndarray, root: int) -> list[int]:
+    """The nodes reachable from ``root`` over finite edges, ``root`` first."""
+    seen, todo = [root], [root]
+    while todo:
+        for v in np.flatnonzero(np.isfinite(known[todo.pop()])):
+            if int(v) not in seen:
+                seen.append(int(v))
+                todo.append(int(v))
+    return seen
+
+
+def _nearest(qs: np.ndarray, q: Joints) -> int:
+    return int(np.argmin(np.max(np.abs(qs - np.asarray(q)), axis=1)))
 
 
 def _hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints]:
@@ -191,14 +231,16 @@ def _hub_branches() -> tuple[Joints, ...]:
     return tuple(_joints(np.asarray(s)) for s in kin.ik(kin.fk(hub), hub).solutions)
 
 
-def _lazy_shortest_route(model: CollisionModel, nodes: np.ndarray) -> list[int] | None:
+def _lazy_shortest_route(
+    model: CollisionModel, nodes: np.ndarray, known_free: set[tuple[int, int]]
+) -> list[Joints] | None:
     """The quickest route from node 0 to node 1 over straight edges that are free (LazyPRM's
     idea: find the shortest route assuming every edge free, check its edges, drop a blocked
-    one, again). Edge cost: the slowest joint's travel time, plus a little per via point."""
+    one, again). Edge cost: the slowest joint's travel time, plus a little per via point.
+    ``known_free`` gathers the edges found free (for :func:`_bridged`)."""
     gap = np.abs(nodes[:, None, :] - nodes[None, :, :]) / np.asarray(VELOCITY_LIMITS)
     cost = gap.max(axis=-1) + VIA_COST
     np.fill_diagonal(cost, np.inf)
-    known_free: set[tuple[int, int]] = set()
     for _ in range(MAX_ROUTES):
         route = shortest_route(cost, 0, 1)
         if route is None:
@@ -213,7 +255,7 @@ def _lazy_shortest_route(model: CollisionModel, nodes: np.ndarray) -> list[int] 
                 cost[i, j] = cost[j, i] = np.inf
                 blocked = True
         if not blocked:
-            return route
+            return [_joints(nodes[i]) for i in route]
     return None
 
 
@@ -227,29 +269,38 @@ def _retraced(
     if model.segment_free(end, b):
         rest: list[Joints] | None = [way_out[-1], _joints(b)]
     else:
-        rest = _rrt_connect(model, end, b, timeout)
+        rest = _rrt_connect(model, end[None], b[None], timeout, _bounds(end, b))
     return None if rest is None else shortcut(model, way_out + rest[1:])
 
 
 def _rrt_connect(
-    model: CollisionModel, a: np.ndarray, b: np.ndarray, timeout: float
+    model: CollisionModel,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    timeout: float,
+    limits: tuple[np.ndarray, np.ndarray],
 ) -> list[Joints] | None:
+    """RRT-Connect from any of ``starts`` (K, 6) to any of ``goals``, within ``limits`` (widened
+    to hold them all), shortcut; None if nothing is found within ``timeout``."""
     space = ob.RealVectorStateSpace(6)
     bounds = ob.RealVectorBounds(6)
-    lo, hi = _bounds(a, b)
+    ends = np.vstack([starts, goals])
+    lo, hi = np.minimum(limits[0], ends.min(axis=0)), np.maximum(limits[1], ends.max(axis=0))
     for i in range(6):
-        bounds.setLow(i, float(min(lo[i], a[i], b[i])))
-        bounds.setHigh(i, float(max(hi[i], a[i], b[i])))
+        bounds.setLow(i, float(lo[i]))
+        bounds.setHigh(i, float(hi[i]))
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
     si = setup.getSpaceInformation()
-    setup.setStateValidityChecker(lambda s: bool(model.free(np.array([s[0:6]]))[0]))
+    setup.setStateValidityChecker(lambda s: model.state_free(s[0:6]))
     validator = _BatchedMotionValidator(si, model)
     si.setMotionValidator(validator)
-    start, goal = space.allocState(), space.allocState()
-    for i in range(6):
-        start[i], goal[i] = float(a[i]), float(b[i])
-    setup.setStartAndGoalStates(start, goal)
+    goal = ob.GoalStates(si)
+    for q in starts:
+        setup.addStartState(_state(space, q))
+    for q in goals:
+        goal.addState(_state(space, q))
+    setup.setGoal(goal)
     planner = og.RRTConnect(si)
     planner.setRange(PLANNER_RANGE)
     setup.setPlanner(planner)
@@ -258,6 +309,13 @@ def _rrt_connect(
     found = setup.getSolutionPath()
     raw = [_joints(np.array(found.getState(k)[0:6])) for k in range(found.getStateCount())]
     return shortcut(model, raw)
+
+
+def _state(space: ob.RealVectorStateSpace, q: np.ndarray) -> ob.State:
+    state = space.allocState()
+    for i in range(6):
+        state[i] = float(q[i])
+    return state
 
 
 def shortcut(model: CollisionModel, path: list[Joints]) -> list[Joints]:
