@@ -532,7 +532,9 @@ class CollisionModel:
 
     def state_free(self, q: Sequence[float] | np.ndarray) -> bool:
         """Whether one configuration is collision-free (the planner's per-state question)."""
-        return bool(self.free(np.asarray(q, dtype=float))[0])
+        from studio.motion.collision_kernel import state_free
+
+        return state_free(self._compiled(), np.asarray(q, dtype=np.float64))
 
     def segment_free(
         self, q0: Sequence[float] | np.ndarray, q1: Sequence[float] | np.ndarray
@@ -549,14 +551,15 @@ class CollisionModel:
         return path_free(self._compiled(), qs, SEGMENT_STEP)
 
     def path_hits(self, path: Sequence[Sequence[float]]) -> str | None:
-        """The first obstacle a joint path (straight segments) touches, else None."""
+        """The first obstacle a joint path (straight segments) touches, else None: the samples
+        checked in one compiled batch, the first that collides named."""
         for q0, q1 in zip(path[:-1], path[1:], strict=True):
-            if not self.segment_free(q0, q1):
-                a, b = np.asarray(q0), np.asarray(q1)
-                n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-                for s in np.linspace(0.0, 1.0, n + 1):
-                    if (hit := self.hits(a + s * (b - a))) is not None:
-                        return hit
+            a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+            n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
+            samples = a + np.outer(np.linspace(0.0, 1.0, n + 1), b - a)
+            blocked = np.flatnonzero(~self.free(samples))
+            if len(blocked):
+                return self.hits(samples[blocked[0]])
         return None
 
     def _obstacle_distance(self, world: np.ndarray) -> np.ndarray:

@@ -223,6 +223,12 @@ def _state_free(
 
 
 @njit(cache=True)
+def _one_free(q: np.ndarray, fl: np.ndarray, it: np.ndarray) -> bool:  # pragma: no cover
+    d = _unpack(fl, it)
+    return _state_free(q, d, np.empty((7, 3, 4)), np.empty((d[1].shape[0], 3)))
+
+
+@njit(cache=True)
 def _batch_free(qs: np.ndarray, fl: np.ndarray, it: np.ndarray) -> np.ndarray:  # pragma: no cover
     d = _unpack(fl, it)
     frames = np.empty((7, 3, 4))
@@ -277,6 +283,12 @@ def _path_free(
 def batch_free(k: KernelData, qs: np.ndarray) -> np.ndarray:
     """For configurations (N, 6): which are free, a bool array."""
     return np.asarray(_batch_free(np.ascontiguousarray(qs, dtype=np.float64), k.floats, k.ints))
+
+
+def state_free(k: KernelData, q: np.ndarray) -> bool:
+    """Whether one configuration (6,) float64 is free: the planner's per-state question, with
+    as little around the compiled call as can be."""
+    return bool(_one_free(q, k.floats, k.ints))
 
 
 def path_free(k: KernelData, path: np.ndarray, step: float) -> bool:

@@ -144,6 +144,10 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
     Where the roadmap has no way, RRT-Connect searches between what it does know: from
     every pose known reachable from the start to every pose known to reach the goal (out
     of a cabinet to the nearest hub, say, rather than all the way to the goal)."""
+    tuck_a, tuck_b = (q0[0], *TUCKED[1:]), (q1[0], *TUCKED[1:])
+    for hubs in ([tuck_a, tuck_b], [tuck_a], [tuck_b]):  # the common case, in three segments
+        if model.path_free([q0, *hubs, q1]):
+            return shortcut(model, [q0, *hubs, q1])
     nodes = np.array([q0, q1, *_hubs(model, q0, q1)])
     free: set[tuple[int, int]] = set()
     route = _lazy_shortest_route(model, nodes, free)
