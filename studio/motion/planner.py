@@ -25,7 +25,6 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from studio.motion.collision import CollisionModel
-from studio.motion.route_kernel import shortest_route
 from studio.pose import Pose
 from studio.robot import Joints
 from studio.ur10.kinematics import LOWER, UPPER, VELOCITY_LIMITS, UR10Kinematics, travel_time
@@ -160,6 +159,8 @@ def _bridged(
     model: CollisionModel, nodes: np.ndarray, free: set[tuple[int, int]], timeout: float
 ) -> list[Joints] | None:
     """start -> (known free edges) -> RRT-Connect -> (known free edges) -> goal."""
+    from studio.motion.route_kernel import shortest_route  # numba: loaded when first planning
+
     known = np.full((len(nodes), len(nodes)), np.inf)
     for i, j in free:
         known[i, j] = float(np.max(np.abs(nodes[i] - nodes[j])))
@@ -242,6 +243,8 @@ def _lazy_shortest_route(
     idea: find the shortest route assuming every edge free, check its edges, drop a blocked
     one, again). Edge cost: the slowest joint's travel time, plus a little per via point.
     ``known_free`` gathers the edges found free (for :func:`_bridged`)."""
+    from studio.motion.route_kernel import shortest_route  # numba: loaded when first planning
+
     gap = np.abs(nodes[:, None, :] - nodes[None, :, :]) / np.asarray(VELOCITY_LIMITS)
     cost = gap.max(axis=-1) + VIA_COST
     np.fill_diagonal(cost, np.inf)
