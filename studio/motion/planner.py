@@ -1,14 +1,17 @@
-"""Collision-free joint paths for the free-space motions of a task, with OMPL's RRT-Connect.
+"""Collision-free joint paths for the free-space motions of a task: hub moves first, OMPL's
+RRT-Connect where they find no way.
 
 A motion is first tried as the straight joint-space line (today's min-jerk move): most
-are free, and then nothing changes for the person watching. Only a blocked line is
-planned: RRT-Connect (OMPL 2, the official bindings) in the arm's joint space, every
-state and every edge checked by :class:`studio.motion.collision.CollisionModel` (an
-edge in one batched call: a Python motion validator, so OMPL never steps through it
-state by state), then OMPL's shortcutting and our own pass that drops every via point
-the straight line can skip. The path is timed by the same min-jerk trajectory every
-back end follows (within the joint speed limits), so sim, kinematic and MQTT arms run
-the same joint path.
+are free, and then nothing changes for the person watching. A blocked line goes, in
+turn, through the folded home pose ("tuck, turn, reach"), then through a small roadmap
+of such hub poses searched lazily (deterministic, a few milliseconds), and only where
+that finds no way is there a search: RRT-Connect (OMPL 2, the official bindings) from
+what the roadmap knows is reachable from the start to what it knows reaches the goal.
+Every state and edge is checked by :class:`studio.motion.collision.CollisionModel`'s
+compiled check (an edge in one call: a Python motion validator, so OMPL never steps
+through it state by state); then a pass drops every via point the straight line can
+skip. The path is timed by the same trajectory every back end follows (within the joint
+speed limits), so sim, kinematic and MQTT arms run the same joint path.
 """
 
 from __future__ import annotations
@@ -143,6 +146,7 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
     Where the roadmap has no way, RRT-Connect searches between what it does know: from
     every pose known reachable from the start to every pose known to reach the goal (out
     of a cabinet to the nearest hub, say, rather than all the way to the goal)."""
+    t0 = time.perf_counter()
     tuck_a, tuck_b = (q0[0], *TUCKED[1:]), (q1[0], *TUCKED[1:])
     for hubs in ([tuck_a, tuck_b], [tuck_a], [tuck_b]):  # the common case, in three segments
         if model.path_free([q0, *hubs, q1]):
@@ -151,7 +155,7 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
     free: set[tuple[int, int]] = set()
     route = _lazy_shortest_route(model, nodes, free)
     if route is None:
-        route = _bridged(model, nodes, free, timeout)
+        route = _bridged(model, nodes, free, max(0.05, timeout - (time.perf_counter() - t0)))
     return None if route is None else shortcut(model, route)
 
 
