@@ -103,8 +103,10 @@ def test_a_roadmap_route_is_the_same_every_time(shelves):
     for a, b in _pairs(model, kin, 12):
         routes = []
         for _ in range(2):
-            nodes = np.array([a, b, *planner._hubs(model, tuple(a), tuple(b))])
-            routes.append(planner._lazy_shortest_route(model, nodes, set()))
+            a, b = tuple(a), tuple(b)
+            poses = planner._hub_poses(a, b) + planner._escapes(model.kin, a, b)
+            nodes = np.array([a, b, *planner._usable(model, a, b, poses)])
+            routes.append(planner._lazy_shortest_route(model, nodes, set(), set()))
         assert routes[0] == routes[1]
         found += routes[0] is not None
     assert found >= 6
@@ -119,9 +121,10 @@ def test_the_lazy_route_skips_a_blocked_edge():
 
     nodes = np.array([[0.0, 0, 0, 0, 0, 0], [1.0, 0, 0, 0, 0, 0], [0.5, 1.0, 0, 0, 0, 0]])
     free: set[tuple[int, int]] = set()
-    route = planner._lazy_shortest_route(Wall(), nodes, free)  # type: ignore[arg-type]
+    blocked: set[tuple[int, int]] = set()
+    route = planner._lazy_shortest_route(Wall(), nodes, free, blocked)  # type: ignore[arg-type]
     assert route == [tuple(nodes[0]), tuple(nodes[2]), tuple(nodes[1])]
-    assert (0, 2) in free and (2, 1) in free and (0, 1) not in free
+    assert (0, 2) in free and (2, 1) in free and (0, 1) in blocked
 
 
 def test_importing_the_studio_does_not_load_numba():

@@ -151,11 +151,16 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
     for hubs in ([tuck_a, tuck_b], [tuck_a], [tuck_b]):  # the common case, in three segments
         if model.path_free([q0, *hubs, q1]):
             return shortcut(model, [q0, *hubs, q1])
-    nodes = np.array([q0, q1, *_hubs(model, q0, q1)])
+    nodes = [q0, q1, *_usable(model, q0, q1, _hub_poses(q0, q1))]
     free: set[tuple[int, int]] = set()
-    route = _lazy_shortest_route(model, nodes, free)
+    blocked: set[tuple[int, int]] = set()
+    route = _lazy_shortest_route(model, np.array(nodes), free, blocked)
+    if route is None:  # the back-off moves cost IK solves: only where the hubs are not enough
+        nodes += _usable(model, q0, q1, _escapes(model.kin, q0, q1))
+        route = _lazy_shortest_route(model, np.array(nodes), free, blocked)
     if route is None:
-        route = _bridged(model, nodes, free, max(0.05, timeout - (time.perf_counter() - t0)))
+        left = max(0.05, timeout - (time.perf_counter() - t0))
+        route = _bridged(model, np.array(nodes), free, left)
     return None if route is None else shortcut(model, route)
 
 
@@ -196,19 +201,29 @@ def _nearest(qs: np.ndarray, q: Joints) -> int:
     return int(np.argmin(np.max(np.abs(qs - np.asarray(q)), axis=1)))
 
 
-def _hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints]:
-    """The roadmap's poses: each end's TCP backed off (toward the base's axis and up, on the
-    same arm branch), and over each end's base angle the arm tucked as at home and standing
-    straight up, each in every IK branch (elbow up or down, wrist flipped, over the
-    shoulder) that is free."""
-    kin = model.kin
+def _hub_poses(q0: Joints, q1: Joints) -> list[Joints]:
+    """Over each end's base angle: the arm tucked as at home in every IK branch (elbow up or
+    down, wrist flipped, over the shoulder), and standing straight up with either end's or
+    home's wrists."""
+    out: list[Joints] = []
+    wrists = dict.fromkeys((q0[3:], q1[3:], TUCKED[3:]))
+    for base in dict.fromkeys((q0[0], q1[0])):
+        out += [(base + h[0], *h[1:]) for h in _hub_branches()]
+        out += [(base, *UPRIGHT, *w) for w in wrists]
+    return out
+
+
+def _escapes(kin: UR10Kinematics, q0: Joints, q1: Joints) -> list[Joints]:
+    """Each end's TCP backed off toward the base's axis and/or up (ESCAPES), in short steps
+    each solved near the last, so the joint line between neighbours stays near the TCP's
+    straight line and on the same arm branch."""
     out: list[Joints] = []
     axis = kin.world_from_dh[:3, 3]
     for q in (q0, q1):
         tcp = kin.fk(q)
         inward = axis[:2] - np.asarray(tcp.position[:2])
         inward /= max(float(np.linalg.norm(inward)), 1e-9)
-        for back, up in ESCAPES:  # in short steps, each solved near the last: a straight line
+        for back, up in ESCAPES:
             step, near = np.array([*(inward * back), up]) / ESCAPE_STEPS, q
             for k in range(1, ESCAPE_STEPS + 1):
                 p = np.asarray(tcp.position) + k * step
@@ -217,18 +232,16 @@ def _hubs(model: CollisionModel, q0: Joints, q1: Joints) -> list[Joints]:
                     break  # out of reach, or the arm would change branch
                 near = ik.joints
                 out.append(near)
-    wrists = dict.fromkeys((q0[3:], q1[3:], TUCKED[3:]))
-    for base in dict.fromkeys((q0[0], q1[0])):
-        out += [(base + h[0], *h[1:]) for h in _hub_branches()]
-        out += [(base, *UPRIGHT, *w) for w in wrists]
+    return out
+
+
+def _usable(model: CollisionModel, q0: Joints, q1: Joints, poses: list[Joints]) -> list[Joints]:
+    """The poses within the search's joint bounds that are collision-free."""
     lo, hi = _bounds(np.asarray(q0), np.asarray(q1))
-    inside = [
-        h for h in dict.fromkeys(out) if np.all(np.asarray(h) >= lo) and np.all(np.asarray(h) <= hi)
-    ]
+    inside = [p for p in dict.fromkeys(poses) if np.all((lo <= p) & (np.asarray(p) <= hi))]
     if not inside:
         return []
-    ok = model.free(np.array(inside))
-    return [h for h, f in zip(inside, ok, strict=True) if f]
+    return [p for p, ok in zip(inside, model.free(np.array(inside)), strict=True) if ok]
 
 
 @lru_cache(maxsize=1)
@@ -241,17 +254,23 @@ def _hub_branches() -> tuple[Joints, ...]:
 
 
 def _lazy_shortest_route(
-    model: CollisionModel, nodes: np.ndarray, known_free: set[tuple[int, int]]
+    model: CollisionModel,
+    nodes: np.ndarray,
+    known_free: set[tuple[int, int]],
+    known_blocked: set[tuple[int, int]],
 ) -> list[Joints] | None:
     """The quickest route from node 0 to node 1 over straight edges that are free (LazyPRM's
     idea: find the shortest route assuming every edge free, check its edges, drop a blocked
     one, again). Edge cost: the slowest joint's travel time, plus a little per via point.
-    ``known_free`` gathers the edges found free (for :func:`_bridged`)."""
+    ``known_free`` and ``known_blocked`` gather the edges checked (for a second round with
+    more nodes appended, and for :func:`_bridged`)."""
     from studio.motion.route_kernel import shortest_route  # numba: loaded when first planning
 
     gap = np.abs(nodes[:, None, :] - nodes[None, :, :]) / np.asarray(VELOCITY_LIMITS)
     cost = gap.max(axis=-1) + VIA_COST
     np.fill_diagonal(cost, np.inf)
+    for i, j in known_blocked:
+        cost[i, j] = np.inf
     for _ in range(MAX_ROUTES):
         route = shortest_route(cost, 0, 1)
         if route is None:
@@ -264,6 +283,7 @@ def _lazy_shortest_route(
                 known_free |= {(i, j), (j, i)}
             else:
                 cost[i, j] = cost[j, i] = np.inf
+                known_blocked |= {(i, j), (j, i)}
                 blocked = True
         if not blocked:
             return [_joints(nodes[i]) for i in route]
