@@ -20,7 +20,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from studio.ur10.model import (
     URDF_PATH,
     mesh_filename_handler,
 )
+
+if TYPE_CHECKING:  # the compiled check is imported at the first check (see CollisionModel)
+    from studio.motion.collision_kernel import KernelData
 
 SPHERES_PATH = ROBOTS_DIR / "ur10_collision_spheres.json"
 #: Clearance every sphere keeps from every obstacle (metres), on top of the fitted shapes.
@@ -370,6 +373,7 @@ class CollisionModel:
                     ib.append(j)
         self._ia, self._ib = np.array(ia, dtype=int), np.array(ib, dtype=int)
         self._pair_reach = (radii[self._ia] + radii[self._ib]) ** 2
+        self._kernel: KernelData | None = None
 
     def _init_boxes(self, kin: UR10Kinematics, links: np.ndarray, radii: np.ndarray) -> None:
         """Every box as a DH-base -> box-frame affine, stacked, with the clearance each keeps."""
@@ -422,6 +426,63 @@ class CollisionModel:
         self._group_members = members
         self._group_offset = np.array(g_offset)  # (G, B)
 
+    def _compiled(self) -> KernelData:
+        """The arrays the compiled check reads (see :mod:`studio.motion.collision_kernel`),
+        made at the first check: importing numba and loading the cached kernel take about a
+        second, which the commands that never check a motion should not pay."""
+        if self._kernel is None:
+            self._kernel = self._kernel_data()
+        return self._kernel
+
+    def _kernel_data(self) -> KernelData:
+        from studio.motion.collision_kernel import KernelData
+
+        sph, groups = self.spheres, self._groups
+        n_boxes = len(self.obstacles)
+        return KernelData.pack(
+            dh=np.vstack([_CA, _SA, _A, _D]),
+            centers=sph.centers,
+            frame=np.minimum(sph.links, 6),
+            moving=self._moving,
+            offset=self._offset.reshape(len(self._moving), n_boxes),
+            box_rot=self._box_rot,
+            box_pos=self._box_pos,
+            half=self._half,
+            group_centers=groups.centers,
+            group_frame=np.minimum(groups.links, 6),
+            group_offset=self._group_offset.reshape(len(groups.radii), n_boxes),
+            group_members=self._group_members,
+            pair_a=self._ia,
+            pair_b=self._ib,
+            pair_reach=self._pair_reach,
+            **self._link_balls(),
+        )
+
+    def _link_balls(self) -> dict[str, np.ndarray]:
+        """The broad phase's first level: one ball per link around its groups' balls (the
+        groups are in link order), and each box's axis-aligned bounds in the DH base frame."""
+        groups, n_boxes = self._groups, len(self.obstacles)
+        g_offset = self._group_offset.reshape(len(groups.radii), n_boxes)
+        links = list(dict.fromkeys(int(v) for v in groups.links))
+        centers, offsets, starts = [], [], [0]
+        for link in links:
+            idx = np.flatnonzero(groups.links == link)
+            assert idx[-1] - idx[0] == len(idx) - 1, "groups are in link order"
+            c = groups.centers[idx].mean(axis=0)
+            reach = np.linalg.norm(groups.centers[idx] - c, axis=1)[:, None] + g_offset[idx]
+            centers.append(c)
+            offsets.append(reach.max(axis=0) if len(idx) else np.zeros(n_boxes))
+            starts.append(int(idx[-1]) + 1)
+        extent = np.abs(self._box_rot.transpose(0, 2, 1)) @ self._half[:, :, None]
+        return {
+            "link_centers": np.array(centers).reshape(-1, 3),
+            "link_frame": np.minimum(np.array(links, dtype=int), 6),
+            "link_offset": np.array(offsets).reshape(len(links), n_boxes),
+            "link_start": np.array(starts),
+            "box_lo": self._box_pos - extent[..., 0],
+            "box_hi": self._box_pos + extent[..., 0],
+        }
+
     @staticmethod
     def of_cell(
         kin: UR10Kinematics,
@@ -456,27 +517,10 @@ class CollisionModel:
         return None
 
     def free(self, qs: np.ndarray) -> np.ndarray:
-        """For a batch of configurations (N, 6): which are collision-free."""
-        frames = _dh_frames(np.asarray(qs, dtype=float))
-        world = _sphere_centers(self.spheres, frames)
-        ok = self._self_free(world)
-        if self._half.size:
-            ok &= self._obstacles_free(world, frames)
-        return ok
+        """For a batch of configurations (N, 6): which are collision-free (compiled)."""
+        from studio.motion.collision_kernel import batch_free
 
-    def _obstacles_free(self, world: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        """Broad phase on the groups' balls, then the spheres of the groups near a box."""
-        near = self._box_distance(_sphere_centers(self._groups, frames), self._group_offset)
-        cand = np.argwhere((near < 0.0).any(axis=0))  # (group, box) pairs near in any config
-        if not len(cand):
-            return np.ones(world.shape[0], dtype=bool)
-        spheres = np.concatenate([self._group_members[g] for g, _ in cand])
-        boxes = np.concatenate([np.full(len(self._group_members[g]), b) for g, b in cand])
-        c = world[:, self._moving[spheres]] - self._box_pos[boxes]  # (N, K, 3)
-        local = np.einsum("kij,nkj->nki", self._box_rot[boxes], c)
-        outside = np.maximum(np.abs(local) - self._half[boxes], 0.0)
-        reach = self._offset[spheres, boxes]
-        return np.all((outside * outside).sum(axis=-1) >= reach * np.abs(reach), axis=1)
+        return batch_free(self._compiled(), np.asarray(qs, dtype=float).reshape(-1, 6))
 
     def _box_distance(self, centers: np.ndarray, offset: np.ndarray) -> np.ndarray:
         """Distance of each centre (N, G, 3) from each box's surface, less ``offset`` (G, B)."""
@@ -486,32 +530,36 @@ class CollisionModel:
         outside = np.maximum(np.abs(local) - self._half, 0.0)
         return np.sqrt((outside * outside).sum(axis=-1)) - offset
 
+    def state_free(self, q: Sequence[float] | np.ndarray) -> bool:
+        """Whether one configuration is collision-free (the planner's per-state question)."""
+        from studio.motion.collision_kernel import state_free
+
+        return state_free(self._compiled(), np.asarray(q, dtype=np.float64))
+
     def segment_free(
         self, q0: Sequence[float] | np.ndarray, q1: Sequence[float] | np.ndarray
     ) -> bool:
-        """The straight joint-space segment from ``q0`` to ``q1``, checked every SEGMENT_STEP."""
-        a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-        n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-        return bool(self.free(a + np.outer(np.linspace(0.0, 1.0, n + 1), b - a)).all())
+        """The straight joint-space segment from ``q0`` to ``q1``, checked every SEGMENT_STEP
+        (coarse to fine, stopping at the first sample that collides)."""
+        return self.path_free(np.vstack([np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)]))
 
-    def path_free(self, path: Sequence[Sequence[float]]) -> bool:
-        """Whether a joint path (straight segments) touches nothing: one batched check."""
-        samples = [np.asarray(path[0], dtype=float)[None]]
+    def path_free(self, path: Sequence[Sequence[float]] | np.ndarray) -> bool:
+        """Whether a joint path (straight segments) touches nothing, every SEGMENT_STEP."""
+        from studio.motion.collision_kernel import path_free
+
+        qs = np.asarray(path, dtype=float).reshape(-1, 6)
+        return path_free(self._compiled(), qs, SEGMENT_STEP)
+
+    def path_hits(self, path: Sequence[Sequence[float]]) -> str | None:
+        """The first obstacle a joint path (straight segments) touches, else None: the samples
+        checked in one compiled batch, the first that collides named."""
         for q0, q1 in zip(path[:-1], path[1:], strict=True):
             a, b = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
             n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-            samples.append(a + np.outer(np.linspace(0.0, 1.0, n + 1)[1:], b - a))
-        return bool(self.free(np.vstack(samples)).all())
-
-    def path_hits(self, path: Sequence[Sequence[float]]) -> str | None:
-        """The first obstacle a joint path (straight segments) touches, else None."""
-        for q0, q1 in zip(path[:-1], path[1:], strict=True):
-            if not self.segment_free(q0, q1):
-                a, b = np.asarray(q0), np.asarray(q1)
-                n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / SEGMENT_STEP)))
-                for s in np.linspace(0.0, 1.0, n + 1):
-                    if (hit := self.hits(a + s * (b - a))) is not None:
-                        return hit
+            samples = a + np.outer(np.linspace(0.0, 1.0, n + 1), b - a)
+            blocked = np.flatnonzero(~self.free(samples))
+            if len(blocked):
+                return self.hits(samples[blocked[0]])
         return None
 
     def _obstacle_distance(self, world: np.ndarray) -> np.ndarray:
