@@ -13,7 +13,7 @@ Pure maths: no pybullet.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import viser.transforms as tf
@@ -78,7 +78,9 @@ def default_grasp(
 ) -> GraspPoses:
     """The descriptor-derived grasp: from above (default) or from the side facing the robot."""
     if approach == "side":
-        return _side_grasp(twin, robot_xy)
+        side = side_grasps(twin, robot_xy)[0]
+        g = side_grasp(twin, side)
+        return replace(g, postgrasp=lifted(g.grasp, DEFAULT_LIFT))
     jaws_x = twin.size[0] <= twin.size[1]
     rot = top_down_rotation(jaws_x)
     ox, oy, oz = twin.grasp_offset
@@ -90,25 +92,123 @@ def default_grasp(
     )
 
 
-def _side_grasp(twin: Twin, robot_xy: tuple[float, float]) -> GraspPoses:
-    """Approach horizontally along the line from the robot's base to the object."""
-    dx, dy = twin.position[0] - robot_xy[0], twin.position[1] - robot_xy[1]
-    heading_world = math.atan2(dy, dx)
-    heading = heading_world - math.radians(twin.yaw)  # in the object's frame
-    # gripper z along the approach heading (horizontal), gripper x pointing up.
-    rot = (
-        tf.SO3.from_z_radians(heading)
-        @ tf.SO3.from_y_radians(math.pi / 2)
-        @ tf.SO3.from_z_radians(math.pi)
-    )
-    approach_dir = np.array([math.cos(heading), math.sin(heading), 0.0])
-    z = min(0.0, twin.size[2] / 2.0 - 0.025)
-    grasp_at = np.array([0.0, 0.0, z])
+# ----- side grasps: the jaws closing horizontally, the approach level or angled down -----
+
+#: How far a side grasp lifts straight up where nothing is over the object, metres.
+SIDE_LIFT = 0.04
+#: The first lift off the support before a pull-out (under a shelf there is little room).
+LIFT_OFF = 0.01
+#: Tilts of a side approach below the horizontal, degrees: level is the thinnest under a
+#: board; angled down, the palm and the wrist rise clear of the surface beside a short object.
+SIDE_PITCHES = (0.0, 15.0, 30.0, 45.0)
+#: Approach headings tried round the object (evenly spaced, the robot's side first).
+SIDE_HEADINGS = 16
+#: Half the pads' height across the jaws in a side grasp (the fingers are 25 mm wide), metres.
+PAD_HALF = 0.0125
+#: The TCP at least this far above the object's bottom in a side grasp: the pads' lower edge
+#: stays 7.5 mm off the surface the object stands on.
+SIDE_SUPPORT_CLEARANCE = 0.02
+
+
+@dataclass(frozen=True)
+class SideGrasp:
+    """One way of taking an object from the side, in the object's frame."""
+
+    #: the direction the gripper moves in to grasp, radians about z from the object's x
+    heading: float
+    #: how far the approach points down from the horizontal, radians
+    pitch: float
+    #: the TCP's height above the object's centre, metres
+    height: float
+    #: turned half a turn about the approach (the wrist on the other side)
+    flipped: bool = False
+
+    @property
+    def angled(self) -> bool:
+        return self.pitch > 1e-6
+
+
+def side_heights(twin: Twin) -> list[float]:
+    """TCP heights over the object's centre a side grasp may take: the middle, near the top
+    (the wrist then clears the surface), and as low as the pads stay off the surface (the
+    least room over the object, under a shelf); for a short object the one that fits."""
+    half = twin.size[2] / 2.0
+    lo, hi = -half + SIDE_SUPPORT_CLEARANCE, half - PAD_HALF - 0.005
+    if lo >= hi:
+        return [float(min(lo, half - PAD_HALF))]
+    out: list[float] = []
+    for z in (min(max(0.0, lo), hi), hi, lo):
+        if all(abs(z - o) > 0.005 for o in out):
+            out.append(float(z))
+    return out
+
+
+def side_grasps(twin: Twin, robot_xy: tuple[float, float] = (0.0, 0.0)) -> list[SideGrasp]:
+    """Every side grasp worth trying, best first: from the robot's side, level, at the middle
+    first; then turned further round the object, angled down, higher or lower."""
+    toward = math.atan2(twin.position[1] - robot_xy[1], twin.position[0] - robot_xy[0])
+    toward -= math.radians(twin.yaw)  # in the object's frame
+    step = 2 * math.pi / SIDE_HEADINGS
+    ranked: list[tuple[float, SideGrasp]] = []
+    for k in range(SIDE_HEADINGS):
+        turn = (k + 1) // 2 * (1 if k % 2 else -1)  # 0, +1, -1, +2, -2 ...
+        for p, pitch in enumerate(SIDE_PITCHES):
+            for h, z in enumerate(side_heights(twin)):
+                for flipped in (False, True):
+                    cost = abs(turn) + 1.5 * p + 0.5 * h + 0.1 * flipped
+                    g = SideGrasp(toward + turn * step, math.radians(pitch), z, flipped)
+                    ranked.append((cost, g))
+    ranked.sort(key=lambda c: c[0])
+    return [g for _, g in ranked]
+
+
+def side_rotation(g: SideGrasp) -> tf.SO3:
+    """Gripper z along the approach, the jaws (gripper y) horizontal across it."""
+    ch, sh = math.cos(g.heading), math.sin(g.heading)
+    z = np.array([ch * math.cos(g.pitch), sh * math.cos(g.pitch), -math.sin(g.pitch)])
+    y = np.array([sh, -ch, 0.0])  # so that gripper x points up unless flipped
+    rot = tf.SO3.from_matrix(np.column_stack([np.cross(y, z), y, z]))
+    return rot @ tf.SO3.from_z_radians(math.pi) if g.flipped else rot
+
+
+def side_grasp(twin: Twin, g: SideGrasp) -> GraspPoses:
+    """Pregrasp back along the approach, the TCP on the object's axis, a short lift."""
+    rot = side_rotation(g)
+    approach = rot.as_matrix()[:, 2]
+    at = np.asarray(twin.grasp_offset, float) + (0.0, 0.0, g.height)
     return GraspPoses(
-        pregrasp=_pose(rot, tuple(grasp_at - approach_dir * PREGRASP_CLEARANCE)),
-        grasp=_pose(rot, tuple(grasp_at)),
-        postgrasp=_pose(rot, tuple(grasp_at + np.array([0.0, 0.0, DEFAULT_LIFT]))),
+        pregrasp=_pose(rot, tuple(at - approach * PREGRASP_CLEARANCE)),
+        grasp=_pose(rot, tuple(at)),
+        postgrasp=_pose(rot, tuple(at + (0.0, 0.0, SIDE_LIFT))),
     )
+
+
+def pulled_out(g: GraspPoses, distance: float, rise: float) -> GraspPoses:
+    """The grasp with a Postgrasp drawn back ``distance`` horizontally the way the gripper came
+    in, then ``rise`` up: under a shelf it cannot lift far (see :func:`lift_waypoints`)."""
+    back = np.asarray(g.grasp.position) - np.asarray(g.pregrasp.position)
+    back[2] = 0.0
+    n = float(np.linalg.norm(back))
+    if n < 1e-9:  # a vertical approach: nothing to pull out of
+        return replace(g, postgrasp=lifted(g.grasp, rise))
+    d = -back / n * distance
+    return replace(g, postgrasp=g.grasp.translated(float(d[0]), float(d[1]), LIFT_OFF + rise))
+
+
+def lift_waypoints(grasp: Pose, post: Pose) -> tuple[Pose, ...]:
+    """The straight lines from the grasp to the Postgrasp, the last one ending at Postgrasp.
+
+    Straight up where the Postgrasp is above the grasp; where it is off to the side (a pull
+    out from under a shelf), first ``LIFT_OFF`` up, then level across, then up to it, so the
+    object never drags on its support nor rises into what is over it.
+    """
+    g, p = np.asarray(grasp.position), np.asarray(post.position)
+    if float(np.linalg.norm(p[:2] - g[:2])) < 0.01:
+        return (post,)
+    off = min(LIFT_OFF, max(0.0, float(p[2] - g[2])))
+    up = Pose((float(g[0]), float(g[1]), float(g[2] + off)), grasp.wxyz)
+    across = Pose((float(p[0]), float(p[1]), float(g[2] + off)), post.wxyz)
+    return tuple(q for q in (up, across) if q.distance(grasp)[0] > 1e-4) + (post,)
 
 
 def lifted(grasp: Pose, lift_m: float) -> Pose:

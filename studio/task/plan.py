@@ -27,13 +27,15 @@ from studio.grasp import (
     default_force,
     default_grasp,
     grasp_width,
+    lift_waypoints,
 )
 from studio.motion.collision import CollisionModel
 from studio.motion.planner import JointPath, plan_path, the
-from studio.motion.trajectory import interpolate_poses, linear_waypoints
+from studio.motion.trajectory import linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, WorldModel
 from studio.scene import Scene, Twin
+from studio.task import grasp_fit
 from studio.task.model import Param, TaskState, value
 from studio.task.taskfile import SurfacePoint
 from studio.ur10.kinematics import travel_time
@@ -109,6 +111,9 @@ class Waypoints:
     retreat: Pose
     #: the transit at a safe height: straight up, straight across, then down to P_d
     carry: tuple[Pose, ...] = ()
+    #: the straight lines from the grasp to the postgrasp, ending at it (a pull-out from
+    #: under a shelf: lift off, draw out level, rise; else straight up)
+    lift: tuple[Pose, ...] = ()
 
 
 class PlanError(ValueError):
@@ -136,12 +141,12 @@ def plan_waypoints(cell: Cell, scene: Scene, task: PickPlace) -> Waypoints:
     above, release = destination_poses(cell, scene, task, obj_twin, upright)
     retreat = release.translated(dz=RETREAT)
     carry = carry_path(cell, scene, task, obj_twin, post, above)
-    wp = Waypoints(pre, grasp, post, above, release, retreat, carry)
+    wp = Waypoints(pre, grasp, post, above, release, retreat, carry, lift_waypoints(grasp, post))
     named = [
         (n, getattr(wp, n))
         for n in ("pregrasp", "grasp", "postgrasp", "above_destination", "release")
     ]
-    for name, pose in named + [("carry", p) for p in carry]:
+    for name, pose in named + [("carry", p) for p in carry] + [("lift", p) for p in wp.lift]:
         if not cell.reachable(pose):
             pos = ", ".join(f"{v:.2f}" for v in pose.position)
             raise PlanError(
@@ -151,73 +156,22 @@ def plan_waypoints(cell: Cell, scene: Scene, task: PickPlace) -> Waypoints:
     return wp
 
 
-#: How far the object-relative grasp may come up before the carry, for a side grasp in a
-#: cabinet or under a shelf (the default lifts 20 cm).
-SHORT_LIFT = 0.04
-
-
-def grasp_alternatives(scene: Scene, twin: Twin) -> list[tuple[str, GraspPoses]]:
-    """Other default grasps of ``twin``, each with how the dialogue says it."""
-    out: list[tuple[str, GraspPoses]] = []
-    above = default_grasp(twin, "above", scene.robot_base.position[:2])
-    if max(twin.size[:2]) <= MAX_GRASP_WIDTH:  # the jaws fit across the other way too
-        turn = Pose((0.0, 0.0, 0.0), Pose.from_xyz_yaw((0.0, 0.0, 0.0), math.pi / 2).wxyz)
-        turned = GraspPoses(
-            *(turn.compose(p) for p in (above.pregrasp, above.grasp, above.postgrasp))
-        )
-        out.append(("with the gripper turned", turned))
-    side = default_grasp(twin, "side", scene.robot_base.position[:2])
-    out.append(("from the side", side))
-    # near its top: the wrist then clears the surface it stands on
-    up = max(0.0, twin.size[2] / 2 - 0.03)
-    high = GraspPoses(*(p.translated(dz=up) for p in (side.pregrasp, side.grasp, side.postgrasp)))
-    for how, g in (("from the side", high), ("from the side", side)):
-        out.append((how, replace(g, postgrasp=g.grasp.translated(dz=SHORT_LIFT))))
-    return out
-
-
 def fit_grasp(cell: Cell, scene: Scene, task: PickPlace) -> tuple[PickPlace, str]:
-    """The task with a grasp that touches nothing, and what to say if it is not the default.
-
-    The task's own grasp first (taught or default); a taught one is only checked. Where
-    the default from above would hit something (a shelf over the object, a cabinet top, a
-    wall beside it), the turned, then the side grasps are tried.
-    """
+    """The task with a grasp that touches nothing, and what to say if it is not the task's own
+    (:mod:`studio.task.grasp_fit`); a taught grasp is only checked."""
+    fitted = grasp_fit.fit(
+        cell, scene, task.object, GraspPoses(task.pregrasp, task.grasp, task.postgrasp),
+        task.taught_grasp,
+    )  # fmt: skip
+    if fitted.poses is not None:
+        g = fitted.poses
+        return replace(task, pregrasp=g.pregrasp, grasp=g.grasp, postgrasp=g.postgrasp), fitted.note
     twin = scene.twin(task.object)
-    own = GraspPoses(task.pregrasp, task.grasp, task.postgrasp)
-    hit = grasp_obstacle(cell, scene, task.object, own)
-    if hit is None:
-        return task, ""
-    if not task.taught_grasp:
-        for how, g in grasp_alternatives(scene, twin):
-            if grasp_obstacle(cell, scene, task.object, g) is None:
-                fitted = replace(task, pregrasp=g.pregrasp, grasp=g.grasp, postgrasp=g.postgrasp)
-                return fitted, f"I'll take the {twin.name} {how}: from above I'd hit {the(hit)}. "
     taught = "the taught grasp" if task.taught_grasp else "any grasp I know"
     raise PlanError(
-        "unreachable", f"I can't take the {twin.name} with {taught} without hitting {the(hit)}"
+        "unreachable",
+        f"I can't take the {twin.name} with {taught} without hitting {the(fitted.hit)}",
     )
-
-
-def grasp_obstacle(cell: Cell, scene: Scene, object_id: str, g: GraspPoses) -> str | None:
-    """What a grasp would hit at the pregrasp, on the way in, or at the postgrasp, if anything."""
-    kin, world = cell.arm.kinematics, cell.world
-    upright = world.pose_of(object_id).upright()
-    pre, grasp, post = (upright.compose(p) for p in (g.pregrasp, g.grasp, g.postgrasp))
-    every = [(t, world.pose_of(t.id)) for t in scene.twins]
-    rest = [(t, p) for t, p in every if t.id != object_id]
-    free = CollisionModel.of_cell(kin, scene, every)
-    around = CollisionModel.of_cell(kin, scene, rest)  # the open jaws go round the object
-    holding = CollisionModel.of_cell(kin, scene, rest, (scene.twin(object_id), g.grasp.inverse()))
-    way_in = interpolate_poses(pre, grasp, 10)[5]
-    for model, pose in ((free, pre), (around, way_in), (holding, post)):
-        ik = kin.ik(pose, cell.arm.state().joints)
-        if ik.joints is None:
-            return None  # unreachable is said by plan_waypoints, in its own words
-        hits = [model.hits(q) for q in ik.solutions]
-        if all(h is not None for h in hits):
-            return model.hits(ik.joints) or next(h for h in hits if h is not None)
-    return None
 
 
 def carry_path(
@@ -272,7 +226,32 @@ def destination_poses(
         lowest = top - PAD_REACH + PALM_CLEARANCE
         if place_tcp.position[2] < lowest:
             place_tcp = Pose((*place_tcp.position[:2], lowest), place_tcp.wxyz)
+        if not _pointing_down(place_tcp):
+            place_tcp = _clear_of(cell, scene, target, place_tcp)
     return above, (above if task.release == "drop" else place_tcp)
+
+
+def _pointing_down(tcp: Pose) -> bool:
+    """Whether the gripper points (nearly) straight down, as a grasp from above holds it."""
+    return float(tcp.matrix()[2, 2]) < -0.9
+
+
+#: How far a release may be raised to keep the arm out of a container, metres.
+MAX_RELEASE_RAISE = 0.25
+
+
+def _clear_of(cell: Cell, scene: Scene, container: Twin, tcp: Pose) -> Pose:
+    """The release raised (centimetre by centimetre) until the arm and the gripper are clear of
+    the container's walls: held from the side, the wrist lies level with the jaws, and the
+    object is let go from higher up."""
+    kin, q = cell.arm.kinematics, cell.arm.state().joints
+    model = CollisionModel.of_cell(kin, scene, [(container, cell.world.pose_of(container.id))])
+    for k in range(int(MAX_RELEASE_RAISE * 100) + 1):
+        p = tcp.translated(dz=k / 100)
+        ik = kin.ik(p, q)
+        if ik.joints is not None and any(model.hits(s) is None for s in ik.solutions):
+            return p
+    return tcp
 
 
 def handover_point(scene: Scene) -> tuple[float, float, float]:
@@ -541,9 +520,10 @@ class Execution:
             yield Command("open")
             return self._outcome("missed", f"the gripper closed but is not holding the {held}")
         self._reached(Param.F)
-        res = yield Command("move", pose=wp.postgrasp, watch_held=held, linear=True, speed=0.5)
-        if res.status != "ok":
-            return self._outcome(_status(res), res.message)
+        for pose in wp.lift or (wp.postgrasp,):
+            res = yield Command("move", pose=pose, watch_held=held, linear=True, speed=0.5)
+            if res.status != "ok":
+                return self._outcome(_status(res), res.message)
         self._reached(Param.POST)
         return None
 

@@ -114,7 +114,7 @@ def build_program(cell: Cell, scene: Scene, task: PickPlace) -> Program:
         chain.linear("G: straight down to the grasp", wp.grasp, APPROACH_SPEED),
         Grip(f"F: close with {task.force:g} N", close=True, force=task.force),
         Payload(f"holding the {task.object}", mass),
-        chain.linear("Post: lift", wp.postgrasp, APPROACH_SPEED),
+        *(chain.linear("Post: lift", p, APPROACH_SPEED) for p in wp.lift or (wp.postgrasp,)),
         *(chain.linear("carry at a safe height", p) for p in wp.carry),
         chain.linear("D: above the destination", wp.above_destination),
     ]
