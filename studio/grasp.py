@@ -100,7 +100,9 @@ SIDE_LIFT = 0.04
 LIFT_OFF = 0.01
 #: Tilts of a side approach below the horizontal, degrees: level is the thinnest under a
 #: board; angled down, the palm and the wrist rise clear of the surface beside a short object.
-SIDE_PITCHES = (0.0, 15.0, 30.0, 45.0)
+SIDE_PITCHES = (0.0, 8.0, 15.0, 22.0, 30.0, 40.0)
+#: Side grasp heights tried this far apart, metres.
+SIDE_HEIGHT_STEP = 0.01
 #: Approach headings tried round the object (evenly spaced, the robot's side first).
 SIDE_HEADINGS = 16
 #: Half the pads' height across the jaws in a side grasp (the fingers are 25 mm wide), metres.
@@ -120,7 +122,8 @@ class SideGrasp:
     pitch: float
     #: the TCP's height above the object's centre, metres
     height: float
-    #: turned half a turn about the approach (the wrist on the other side)
+    #: turned half a turn about the approach (the same arm pose but the last joint: the
+    #: gripper is symmetric, so the search leaves it out)
     flipped: bool = False
 
     @property
@@ -129,18 +132,18 @@ class SideGrasp:
 
 
 def side_heights(twin: Twin) -> list[float]:
-    """TCP heights over the object's centre a side grasp may take: the middle, near the top
-    (the wrist then clears the surface), and as low as the pads stay off the surface (the
-    least room over the object, under a shelf); for a short object the one that fits."""
+    """TCP heights over the object's centre a side grasp may take, the middle (or the nearest
+    to it) first, then every centimetre up to near the top (the wrist then clears the
+    surface) and down to where the pads stay off the surface (least room needed above)."""
     half = twin.size[2] / 2.0
     lo, hi = -half + SIDE_SUPPORT_CLEARANCE, half - PAD_HALF - 0.005
     if lo >= hi:
         return [float(min(lo, half - PAD_HALF))]
-    out: list[float] = []
-    for z in (min(max(0.0, lo), hi), hi, lo):
-        if all(abs(z - o) > 0.005 for o in out):
-            out.append(float(z))
-    return out
+    mid = min(max(0.0, lo), hi)
+    steps = np.arange(lo, hi + 1e-9, SIDE_HEIGHT_STEP)
+    return [float(mid)] + sorted(
+        (float(z) for z in steps if abs(z - mid) > 0.004), key=lambda z: abs(z - mid)
+    )
 
 
 def side_grasps(twin: Twin, robot_xy: tuple[float, float] = (0.0, 0.0)) -> list[SideGrasp]:
@@ -149,15 +152,14 @@ def side_grasps(twin: Twin, robot_xy: tuple[float, float] = (0.0, 0.0)) -> list[
     toward = math.atan2(twin.position[1] - robot_xy[1], twin.position[0] - robot_xy[0])
     toward -= math.radians(twin.yaw)  # in the object's frame
     step = 2 * math.pi / SIDE_HEADINGS
+    heights = side_heights(twin)
     ranked: list[tuple[float, SideGrasp]] = []
     for k in range(SIDE_HEADINGS):
         turn = (k + 1) // 2 * (1 if k % 2 else -1)  # 0, +1, -1, +2, -2 ...
-        for p, pitch in enumerate(SIDE_PITCHES):
-            for h, z in enumerate(side_heights(twin)):
-                for flipped in (False, True):
-                    cost = abs(turn) + 1.5 * p + 0.5 * h + 0.1 * flipped
-                    g = SideGrasp(toward + turn * step, math.radians(pitch), z, flipped)
-                    ranked.append((cost, g))
+        for pitch in SIDE_PITCHES:
+            for z in heights:
+                cost = abs(turn) + pitch / 10 + 20 * abs(z - heights[0])
+                ranked.append((cost, SideGrasp(toward + turn * step, math.radians(pitch), z)))
     ranked.sort(key=lambda c: c[0])
     return [g for _, g in ranked]
 
@@ -173,14 +175,19 @@ def side_rotation(g: SideGrasp) -> tf.SO3:
 
 def side_grasp(twin: Twin, g: SideGrasp) -> GraspPoses:
     """Pregrasp back along the approach, the TCP on the object's axis, a short lift."""
-    rot = side_rotation(g)
-    approach = rot.as_matrix()[:, 2]
-    at = np.asarray(twin.grasp_offset, float) + (0.0, 0.0, g.height)
+    grasp = side_grasp_pose(twin, g)
+    approach = grasp.matrix()[:3, 2]
     return GraspPoses(
-        pregrasp=_pose(rot, tuple(at - approach * PREGRASP_CLEARANCE)),
-        grasp=_pose(rot, tuple(at)),
-        postgrasp=_pose(rot, tuple(at + (0.0, 0.0, SIDE_LIFT))),
+        pregrasp=grasp.translated(*(-approach * PREGRASP_CLEARANCE)),
+        grasp=grasp,
+        postgrasp=grasp.translated(dz=SIDE_LIFT),
     )
+
+
+def side_grasp_pose(twin: Twin, g: SideGrasp) -> Pose:
+    """The TCP at the grasp: on the object's axis at the grasp's height."""
+    at = np.asarray(twin.grasp_offset, float) + (0.0, 0.0, g.height)
+    return _pose(side_rotation(g), tuple(at))
 
 
 def pulled_out(g: GraspPoses, distance: float, rise: float) -> GraspPoses:

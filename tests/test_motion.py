@@ -20,8 +20,9 @@ from studio.ur10.kinematics import UR10Kinematics
 from studio.ur10.model import HOME_JOINTS
 
 SHELVES = SCENES_DIR / "shelves.json"
-#: what the picked objects stand on in shelves.json
-SUPPORTS = ("bench", "shelf")
+#: what the objects the contact tests pick stand on in shelves.json (the jar stands under the
+#: shelf: the shelf is an obstacle to it, never excused)
+SUPPORTS = ("bench",)
 
 
 def _model(scene_name: str = "shelves") -> tuple[CollisionModel, UR10Kinematics]:
@@ -144,7 +145,9 @@ def _run_with_contacts(obj: str, planning: bool):
         robot.close()
 
 
-@pytest.mark.parametrize("obj, obstacle", [("cube", "post"), ("bottle", "post")])
+@pytest.mark.parametrize(
+    "obj, obstacle", [("cube", "post"), ("bottle", "post"), ("jar", "shelf")]
+)
 def test_planning_is_what_gets_round_the_obstacles(obj, obstacle):
     """The proof: the same pick with planning off is blocked by an obstacle; with planning on
     it succeeds, and nothing of the robot or what it carries touches any static twin (but
@@ -220,7 +223,7 @@ def test_the_kinematic_arm_follows_the_via_points():
     assert cell.state().joints == pytest.approx(goal, abs=1e-6)
 
 
-@pytest.mark.parametrize("obj", ["cube", "bottle", "can", "shelf_box"])
+@pytest.mark.parametrize("obj", ["cube", "bottle", "can", "shelf_box", "jar"])
 def test_every_shelves_object_on_the_kinematic_arm(obj):
     """The planner serves every arm, not just pybullet: the kinematic cell picks them all."""
     from studio.kinematic import kinematic_cell

@@ -243,10 +243,14 @@ def robot_spheres(coarse: bool = False) -> Spheres:
     )
 
 
-def held_spheres(obj: Twin, obj_in_tcp: Pose) -> tuple[np.ndarray, np.ndarray]:
-    """The held object's box filled with spheres, in the TCP frame."""
+def held_spheres(
+    obj: Twin, obj_in_tcp: Pose, step: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The held object's box filled with spheres, in the TCP frame; ``step``: at most this far
+    apart (a snug fill, for a lift with little room: the spheres overshoot the box by ~0.37
+    of it), else as few as its smallest side allows."""
     size = np.asarray(obj.size, dtype=float)
-    s = float(np.clip(size.min(), 0.01, 0.05))
+    s = float(np.clip(size.min(), 0.01, 0.05)) if step is None else step
     counts = np.maximum(1, np.ceil(size / s).astype(int))
     axes = [np.linspace(-h + h / n, h - h / n, n) for h, n in zip(size / 2, counts, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)

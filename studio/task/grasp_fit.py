@@ -26,9 +26,10 @@ from studio.grasp import (
     lift_waypoints,
     pulled_out,
     side_grasp,
+    side_grasp_pose,
     side_grasps,
 )
-from studio.motion.collision import CollisionModel
+from studio.motion.collision import CollisionModel, held_spheres
 from studio.motion.planner import the
 from studio.motion.trajectory import linear_waypoints
 from studio.pose import Pose
@@ -39,7 +40,9 @@ from studio.ur10.kinematics import travel_time
 #: How far a side grasp under something draws the object out before it rises, tried in turn.
 PULL_OUTS = (0.08, 0.12, 0.16, 0.20, 0.26)
 #: At most this many candidates whose grasp pose is free get their lines checked.
-MAX_CHECKED = 60
+MAX_CHECKED = 30
+#: Side grasps whose grasp pose is checked in one batch.
+CHUNK = 48
 #: An object's bottom this near a twin's top stands on it, metres.
 SUPPORT_TOLERANCE = 0.01
 #: The pads (and the held object) are checked against fixed twins but for this many
@@ -47,8 +50,20 @@ SUPPORT_TOLERANCE = 0.01
 #: their spheres and the twins' boxes are coarser than the parts (the rest of the arm is
 #: checked all the way).
 NEAR_STEPS = 4
+#: The held object's spheres at most this far apart while it is lifted off and pulled out
+#: (they overshoot its box by ~7 mm, not the planner's coarse 2 cm): under a shelf every
+#: centimetre counts.
+SNUG_STEP = 0.02
 #: The check's word for a grasp the arm cannot reach (plan_waypoints says so in its own words).
 OUT_OF_REACH = "out of reach"
+
+
+@dataclass(frozen=True)
+class Lifting:
+    """The collision models one grasp's lift is checked in (built once for its pull-outs)."""
+
+    lines: tuple[CollisionModel, ...]
+    post: CollisionModel
 
 
 @dataclass(frozen=True)
@@ -85,6 +100,8 @@ class GraspCheck:
             CollisionModel.of_cell(self.kin, scene, self.rest, pads_touch=True),
             CollisionModel.of_cell(self.kin, scene, self.fixed),
         )
+        self.fixed_boxes = self.around[1].obstacles
+        self.loose_boxes = CollisionModel.of_cell(self.kin, scene, self.loose).obstacles
 
     def world(self, g: GraspPoses) -> tuple[Pose, Pose, Pose]:
         return (
@@ -117,29 +134,44 @@ class GraspCheck:
         hit = _first_hit(self.around[:1], line) or _first_hit(self.around[1:], near)
         return (hit, None) if hit else (None, line[-1])
 
-    def lift(self, g: GraspPoses, q: Joints) -> str | None:
+    def lift(self, g: GraspPoses, q: Joints, lifting: Lifting | None = None) -> str | None:
         """Each straight line from the grasp to the Postgrasp with the object held (over its
         support, which it leaves), and the Postgrasp itself against everything."""
-        _, grasp, post = self.world(g)
+        return self.lift_stage(g, q, lifting or self.lifting(g))[0]
+
+    def lifting(self, g: GraspPoses) -> Lifting:
+        """The models a lift with this grasp is checked in: the arm but its pads against all
+        but the object; all of it and the held object (snug) against the fixed twins but the
+        support, and against the loose ones; at the Postgrasp, all against all."""
         held = (self.object, g.grasp.inverse())
-        lifting = (
+        snug = held_spheres(*held, step=SNUG_STEP)
+        lines = (
             self.around[0],
-            CollisionModel.of_cell(self.kin, self.scene, self.fixed, held),
-            CollisionModel.of_cell(self.kin, self.scene, self.loose, held, pads_touch=True),
+            CollisionModel(self.kin, self.fixed_boxes, snug),
+            CollisionModel(self.kin, self.loose_boxes, snug, pads_touch=True),
         )
-        for i, target in enumerate(lift_waypoints(grasp, post)):
+        return Lifting(lines, CollisionModel.of_cell(self.kin, self.scene, self.rest, held))
+
+    def lift_stage(self, g: GraspPoses, q: Joints, lifting: Lifting) -> tuple[str | None, bool]:
+        """The lift's hit, and whether it is in its last line or at the Postgrasp (a longer
+        pull-out may then clear it) rather than on the way there."""
+        _, grasp, post = self.world(g)
+        lines = lift_waypoints(grasp, post)
+        for i, target in enumerate(lines):
             line = self._line(q, target)
             if line is None:
-                return OUT_OF_REACH
+                return OUT_OF_REACH, False
             off = line[NEAR_STEPS:] if i == 0 else line
-            if hit := _first_hit(lifting[:1], line) or _first_hit(lifting[1:], off or line[-1:]):
-                return hit
+            m = lifting.lines
+            if hit := _first_hit(m[:1], line) or _first_hit(m[1:], off or line[-1:]):
+                return hit, i == len(lines) - 1
             q = line[-1]
-        return CollisionModel.of_cell(self.kin, self.scene, self.rest, held).hits(q)
+        return lifting.post.hits(q), True
 
-    def grasp_free(self, grasps: list[GraspPoses]) -> list[bool]:
-        """For many grasps at once: whether any arm configuration at the grasp pose is free."""
-        sols = [self.kin.ik(self.world(g)[1], self.q0).solutions for g in grasps]
+    def grasp_free(self, grasps: list[Pose]) -> list[bool]:
+        """For many object-relative grasp poses at once: whether any arm configuration at the
+        grasp is free."""
+        sols = [self.kin.ik(self.frame.compose(g), self.q0).solutions for g in grasps]
         flat = [s for ss in sols for s in ss]
         if not flat:
             return [False] * len(grasps)
@@ -197,22 +229,28 @@ def fit(cell: Cell, scene: Scene, object_id: str, own: GraspPoses, taught: bool)
 
 def _side_fit(check: GraspCheck, twin: Twin, scene: Scene) -> tuple[GraspPoses, bool] | None:
     """The first side grasp whose way in and lift are free: lifting straight up, else pulled
-    out from under what is above before rising."""
+    out from under what is above before rising (further while only the rise hits). Taken in
+    chunks, best first, so that a grasp that fits early costs little."""
     sides = side_grasps(twin, scene.robot_base.position[:2])
-    poses = [side_grasp(twin, s) for s in sides]
     tried = 0
-    for s, g, ok in zip(sides, poses, check.grasp_free(poses), strict=True):
-        if not ok:
-            continue
-        tried += 1
-        if tried > MAX_CHECKED:
-            break
-        hit, q = check.way_in(g)
-        if q is None:
-            continue
-        for lift in (g, *(pulled_out(g, d, SIDE_LIFT) for d in PULL_OUTS)):
-            if check.lift(lift, q) is None:
-                return lift, s.angled
+    for start in range(0, len(sides), CHUNK):
+        chunk = sides[start : start + CHUNK]
+        free = check.grasp_free([side_grasp_pose(twin, s) for s in chunk])
+        for s in (s for s, ok in zip(chunk, free, strict=True) if ok):
+            tried += 1
+            if tried > MAX_CHECKED:
+                return None
+            g = side_grasp(twin, s)
+            _, q = check.way_in(g)
+            if q is None:
+                continue
+            lifting = check.lifting(g)
+            for lift in (g, *(pulled_out(g, d, SIDE_LIFT) for d in PULL_OUTS)):
+                hit, rising = check.lift_stage(lift, q, lifting)
+                if hit is None:
+                    return lift, s.angled
+                if not rising and lift is not g:
+                    break  # the pull-out itself hits: further will not help
     return None
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+import viser.transforms as tf
 
 from studio.grasp import (
     MAX_GRASP_WIDTH,
@@ -32,7 +33,7 @@ from studio.grasp import (
 from studio.motion.collision import CollisionModel
 from studio.motion.planner import JointPath, plan_path, the
 from studio.motion.trajectory import linear_waypoints
-from studio.pose import Pose
+from studio.pose import Pose, Wxyz
 from studio.robot import Cell, Command, CommandResult, Joints, WorldModel
 from studio.scene import Scene, Twin
 from studio.task import grasp_fit
@@ -218,7 +219,10 @@ def destination_poses(
         floor = top
         xy = dest.point[:2] if dest.point else free_spot(cell.world, scene, target, obj)
         lift = SURFACE_CLEARANCE
-    resting = Pose((xy[0], xy[1], floor + obj.size[2] / 2 + 0.002), obj_pose.wxyz)
+    wxyz = obj_pose.wxyz
+    if not _pointing_down(obj_pose.compose(task.grasp)):
+        wxyz = _facing_away(scene, task.grasp, obj, target, tpose, xy)
+    resting = Pose((xy[0], xy[1], floor + obj.size[2] / 2 + 0.002), wxyz)
     place_tcp = resting.compose(task.grasp)
     above = place_tcp.translated(dz=lift)
     if target.container:
@@ -234,6 +238,32 @@ def destination_poses(
 def _pointing_down(tcp: Pose) -> bool:
     """Whether the gripper points (nearly) straight down, as a grasp from above holds it."""
     return float(tcp.matrix()[2, 2]) < -0.9
+
+
+def _facing_away(
+    scene: Scene, grasp: Pose, obj: Twin, target: Twin, tpose: Pose, xy: Sequence[float]
+) -> Wxyz:
+    """The object's orientation at the destination when it is held from the side: turned so
+    that the gripper points away from the robot's base there (the arm reaching forward, as it
+    reaches best), a quarter turn further where a box would not fit the container that way."""
+    along = grasp.matrix()[:3, 2]  # the gripper's approach in the object's frame
+    bx, by, _ = scene.robot_base.position
+    yaw = math.atan2(xy[1] - by, xy[0] - bx) - math.atan2(along[1], along[0])
+    turns = [yaw + k * math.pi / 2 for k in (0, 1, 2, 3)]
+    fit = next((y for y in turns if _fits_turned(obj, y, target, tpose)), yaw)
+    return Pose.from_xyz_yaw((0.0, 0.0, 0.0), fit).wxyz
+
+
+def _fits_turned(obj: Twin, yaw: float, target: Twin, tpose: Pose) -> bool:
+    """Whether a box turned by ``yaw`` lies within a box container's inner footprint."""
+    if not target.container or obj.shape == "cylinder" or target.shape == "cylinder":
+        return True
+    rel = yaw - float(tf.SO3(np.asarray(tpose.wxyz)).compute_yaw_radians())
+    c, s = abs(math.cos(rel)), abs(math.sin(rel))
+    ex = c * obj.size[0] + s * obj.size[1]
+    ey = s * obj.size[0] + c * obj.size[1]
+    inner = [v - 2 * target.wall - 0.01 for v in target.size[:2]]
+    return ex <= inner[0] and ey <= inner[1]
 
 
 #: How far a release may be raised to keep the arm out of a container, metres.
