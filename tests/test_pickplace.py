@@ -128,6 +128,15 @@ def test_cli_pick_unknown_id_lists_known_ids():
     assert proc.returncode == 2 and "box" in proc.stderr
 
 
+def test_cli_pick_takes_the_jar_from_under_the_shelf():
+    """``studio pick jar --to bin --scene scenes/shelves.json`` on pybullet: out from under the
+    low shelf (6 cm over it) and into the bin behind the wall."""
+    proc = run_cli("pick", "jar", "--to", "bin", "--scene", str(SCENES_DIR / "shelves.json"))
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["status"] == "success" and out["placed_in"] == "bin", out
+
+
 def test_cli_pick_bad_scene_is_a_clear_error(write_scene):
     path = write_scene("{ not json")
     proc = run_cli("pick", "red_cube", "--to", "box", "--scene", str(path))
