@@ -145,9 +145,7 @@ def _run_with_contacts(obj: str, planning: bool):
         robot.close()
 
 
-@pytest.mark.parametrize(
-    "obj, obstacle", [("cube", "post"), ("bottle", "post"), ("jar", "shelf")]
-)
+@pytest.mark.parametrize("obj, obstacle", [("cube", "post"), ("bottle", "post"), ("jar", "shelf")])
 def test_planning_is_what_gets_round_the_obstacles(obj, obstacle):
     """The proof: the same pick with planning off is blocked by an obstacle; with planning on
     it succeeds, and nothing of the robot or what it carries touches any static twin (but
