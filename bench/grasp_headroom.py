@@ -4,12 +4,13 @@ A low shelf as in ``scenes/shelves.json`` (a board on two side panels, open towa
 robot), one object standing on the bench under it at a given depth behind the board's
 front edge, and the bin. For each object and depth the board is lowered centimetre by
 centimetre (headroom = the board's underside less the object's top) while the pick into the
-bin still succeeds on the kinematic arm (the grasp fitting and the planner decide there);
-the least headroom found is then run again on pybullet, which must succeed too with no
-contact of the arm, the gripper or the held object with the shelf.
+bin still succeeds on the kinematic arm (the grasp fitting and the planner decide there),
+side by side: with the default grasp from above only (what the studio had), and with the
+grasp fitted to the place. The least headroom fitted is then run again on pybullet, which
+must succeed too with no contact of the arm, the gripper or the held object with the shelf.
 
-Run by hand: ``python bench/grasp_headroom.py``. The last line holds the least headroom of
-every case measured in this run.
+Run by hand: ``python bench/grasp_headroom.py`` (a few minutes). The last line holds the
+least headroom of every case, both ways, measured in this run.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ OBJECTS = {
     "can": {"shape": "cylinder", "size": [0.06, 0.06, 0.1], "mass": 0.15},
 }
 DEPTHS = (0.05, 0.08, 0.12)
+#: The highest headroom tried, metres.
+TOP = 0.6
 
 
 def shelf_scene(obj: str, depth: float, headroom: float) -> dict[str, Any]:
@@ -54,9 +57,10 @@ def shelf_scene(obj: str, depth: float, headroom: float) -> dict[str, Any]:
     return {"format": "teachin-scene/1", "name": "headroom", "twins": twins}
 
 
-def pick(scene: Scene, physics: bool) -> tuple[Outcome, set[str]]:
-    """The pick into the bin; on pybullet also every contact with the shelf or its sides."""
-    task = PickPlace.with_defaults(scene, "item", "bin")
+def pick(scene: Scene, physics: bool, above_only: bool = False) -> tuple[Outcome, set[str]]:
+    """The pick into the bin; on pybullet also every contact with the shelf or its sides.
+    ``above_only``: the default grasp from above, checked but never swapped (as a taught one)."""
+    task = PickPlace.with_defaults(scene, "item", "bin", taught_grasp=above_only)
     if not physics:
         cell = kinematic_cell(scene)
         return run_blocking(cell, Execution(cell, scene, task)), set()
@@ -79,12 +83,13 @@ def pick(scene: Scene, physics: bool) -> tuple[Outcome, set[str]]:
         robot.close()
 
 
-def least_headroom(obj: str, depth: float) -> tuple[float | None, str]:
-    """The lowest headroom (cm steps, from 20 cm down) the kinematic pick still succeeds at."""
+def least_headroom(obj: str, depth: float, above_only: bool = False) -> tuple[float | None, str]:
+    """The lowest headroom (centimetre steps, from ``TOP`` down) the kinematic pick still
+    succeeds at, and why it fails below."""
     best, note = None, ""
-    for cm in range(20, 0, -1):
+    for cm in range(int(TOP * 100), 0, -1):
         scene = scene_from_dict(shelf_scene(obj, depth, cm / 100))
-        out, _ = pick(scene, physics=False)
+        out, _ = pick(scene, physics=False, above_only=above_only)
         if out.status != "success":
             note = out.message
             break
@@ -98,21 +103,30 @@ def main() -> None:
     for obj in OBJECTS:
         for depth in DEPTHS:
             t0 = time.perf_counter()
+            above, _ = least_headroom(obj, depth, above_only=True)
             h, why = least_headroom(obj, depth)
-            line = f"{obj} {depth * 100:.0f} cm under the board: "
+            line = f"{obj} {depth * 100:.0f} cm under the board: from above only " + (
+                f"{above * 100:.0f} cm; " if above else f"never up to {TOP * 100:.0f} cm; "
+            )
             if h is None:
-                print(line + f"never picked ({why})")
-                figures.append(f"{obj}@{depth * 100:.0f}cm=none")
+                print(line + f"fitted never ({why})")
+                figures.append(f"{obj}@{depth * 100:.0f}cm {_cm(above)}→none")
                 continue
             out, touched = pick(scene_from_dict(shelf_scene(obj, depth, h)), physics=True)
             ok = out.status == "success" and not touched
             print(
-                line + f"least headroom {h * 100:.0f} cm (kinematic), pybullet "
-                f"{out.status}{' touching ' + ','.join(sorted(touched)) if touched else ''}; "
+                line + f"fitted {h * 100:.0f} cm (kinematic), pybullet there: {out.status}"
+                f"{' touching ' + ','.join(sorted(touched)) if touched else ''}; "
                 f"below it: {why} [{time.perf_counter() - t0:.0f} s]"
             )
-            figures.append(f"{obj}@{depth * 100:.0f}cm={h * 100:.0f}cm{'' if ok else '(sim ✘)'}")
-    print("least headroom: " + "  ".join(figures))
+            ratio = f" ({above / h:.1f}× less)" if above else ""
+            sim = "" if ok else " (sim ✘)"
+            figures.append(f"{obj}@{depth * 100:.0f}cm {_cm(above)}→{_cm(h)}{ratio}{sim}")
+    print("least headroom, from above only → fitted: " + "; ".join(figures))
+
+
+def _cm(h: float | None) -> str:
+    return "none" if h is None else f"{h * 100:.0f} cm"
 
 
 if __name__ == "__main__":
