@@ -29,7 +29,7 @@ from studio.grasp import (
     side_grasp_pose,
     side_grasps,
 )
-from studio.motion.collision import CollisionModel, held_spheres
+from studio.motion.collision import CollisionModel, held_spheres, twin_boxes
 from studio.motion.planner import the
 from studio.motion.trajectory import linear_waypoints
 from studio.pose import Pose
@@ -101,7 +101,7 @@ class GraspCheck:
             CollisionModel.of_cell(self.kin, scene, self.fixed),
         )
         self.fixed_boxes = self.around[1].obstacles
-        self.loose_boxes = CollisionModel.of_cell(self.kin, scene, self.loose).obstacles
+        self.loose_boxes = [b for t, p in self.loose for b in twin_boxes(t, p)]
 
     def world(self, g: GraspPoses) -> tuple[Pose, Pose, Pose]:
         return (
@@ -145,11 +145,12 @@ class GraspCheck:
         support, and against the loose ones; at the Postgrasp, all against all."""
         held = (self.object, g.grasp.inverse())
         snug = held_spheres(*held, step=SNUG_STEP)
-        lines = (
+        lines: tuple[CollisionModel, ...] = (
             self.around[0],
             CollisionModel(self.kin, self.fixed_boxes, snug),
-            CollisionModel(self.kin, self.loose_boxes, snug, pads_touch=True),
         )
+        if self.loose_boxes:
+            lines += (CollisionModel(self.kin, self.loose_boxes, snug, pads_touch=True),)
         return Lifting(lines, CollisionModel.of_cell(self.kin, self.scene, self.rest, held))
 
     def lift_stage(self, g: GraspPoses, q: Joints, lifting: Lifting) -> tuple[str | None, bool]:
