@@ -198,3 +198,53 @@ def test_a_lift_straight_up_is_one_line():
     assert lift_waypoints(top.grasp, top.postgrasp) == (top.postgrasp,)
     g = Pose((0.5, 0.0, 0.1))
     assert lift_waypoints(g, g.translated(dz=0.0005)) == (g.translated(dz=0.0005),)
+
+
+def _low_shelf(headroom: float, depth: float) -> dict:
+    """A 6 x 10 cm can ``depth`` behind the front edge of a board on two sides, ``headroom``
+    between its top and the board; the bin (bench/grasp_headroom.py's cell)."""
+    under = 0.1 + headroom
+    side = {"shape": "box", "size": [0.02, 0.3, under], "static": True, "name": "shelf side"}
+    return {
+        "format": "teachin-scene/1",
+        "name": "low shelf",
+        "twins": [
+            {"id": "can", "name": "can", "shape": "cylinder", "size": [0.06, 0.06, 0.1],
+             "position": [0.48, 0.37 + depth, 0.05], "mass": 0.15},
+            {"id": "shelf", "name": "shelf", "shape": "box", "size": [0.36, 0.3, 0.02],
+             "position": [0.48, 0.52, under + 0.01], "surface": True, "static": True},
+            {"id": "left", **side, "position": [0.31, 0.52, under / 2]},
+            {"id": "right", **side, "position": [0.65, 0.52, under / 2]},
+            {"id": "bin", "name": "bin", "shape": "box", "size": [0.3, 0.22, 0.12],
+             "position": [0.42, -0.62, 0.06], "container": True, "static": True},
+            {"id": "bench", "name": "bench", "shape": "box", "size": [1.6, 1.8, 0.04],
+             "position": [0.6, 0.0, -0.02], "surface": True, "static": True},
+        ],
+    }  # fmt: skip
+
+
+def test_a_can_with_4_cm_over_it_comes_out_from_under_the_shelf_on_pybullet():
+    """The headroom the fitting reaches, in physics: a can 8 cm under a board with 4 cm over
+    it is taken out and put in the bin, and nothing of the robot or the can touches the shelf
+    or its sides on the way (read from pybullet's contacts every step)."""
+    from studio.scene import scene_from_dict
+    from studio.sim.robot import SimRobot
+
+    scene = scene_from_dict(_low_shelf(headroom=0.04, depth=0.08))
+    robot = SimRobot(scene)
+    w = robot.world
+    shelf = {w.bodies[t].body: t for t in ("shelf", "left", "right")}
+    touched: set[str] = set()
+    try:
+        ex = Execution(robot.cell, scene, PickPlace.with_defaults(scene, "can", "bin"))
+        ex.start()
+        t = 0.0
+        while (out := ex.poll()) is None and t < 60:
+            robot.cell.advance(1 / 120)
+            t += 1 / 120
+            for body in (w.robot, w.bodies["can"].body):
+                touched |= {shelf[cp[2]] for cp in w.contacts(body) if cp[2] in shelf}
+    finally:
+        robot.close()
+    assert out is not None and out.status == "success", out
+    assert ex.note.startswith("I'll take the can from the side") and touched == set(), touched
