@@ -160,10 +160,8 @@ def plan_waypoints(cell: Cell, scene: Scene, task: PickPlace) -> Waypoints:
 def fit_grasp(cell: Cell, scene: Scene, task: PickPlace) -> tuple[PickPlace, str]:
     """The task with a grasp that touches nothing, and what to say if it is not the task's own
     (:mod:`studio.task.grasp_fit`); a taught grasp is only checked."""
-    fitted = grasp_fit.fit(
-        cell, scene, task.object, GraspPoses(task.pregrasp, task.grasp, task.postgrasp),
-        task.taught_grasp,
-    )  # fmt: skip
+    own = GraspPoses(task.pregrasp, task.grasp, task.postgrasp)
+    fitted = grasp_fit.fit(cell, scene, task.object, own, task.taught_grasp)
     if fitted.poses is not None:
         g = fitted.poses
         return replace(task, pregrasp=g.pregrasp, grasp=g.grasp, postgrasp=g.postgrasp), fitted.note
