@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from studio.dialogue.params import ParameterBuilder
 from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
@@ -19,7 +20,7 @@ from studio.executor import Executor
 from studio.pose import DOWN_WXYZ, Pose
 from studio.scene import Scene
 from studio.task import model
-from studio.task.autosave import Autosaved
+from studio.task.autosave import Autosaved, KeptMove
 from studio.task.model import Param
 from studio.task.taskfile import TaughtTask, encode_value
 
@@ -37,9 +38,11 @@ class SessionDocuments:
         executor: Executor,
         log: Transcript,
         where: WorldQueries,
+        builder: ParameterBuilder,
     ) -> None:
         self.scene, self.teaching, self.program = scene, teaching, program
         self.executor, self.log, self.where = executor, log, where
+        self.builder = builder
 
     def dialogue_state(self) -> str:
         s = self.teaching.state
@@ -137,11 +140,14 @@ class SessionDocuments:
     def autosaved(self) -> Autosaved:
         """What an autosave keeps of this session: the task being taught and the ones done."""
         steps = [t.to_json() for t in self.program.steps]
+        moves, unconfirmed = self.program.waiting()
         return Autosaved(
             dict(self.teaching.state.memory),
             dict(self.teaching.provenance),
             list(self.teaching.completed_tasks),
             steps,
+            [KeptMove.of(self.builder.move_values(u), u.listed) for u in moves],
+            unconfirmed,
         )
 
 

@@ -104,7 +104,7 @@ class Session:
         self.intents = Intents(self.teaching, self.builder, self.log, actions, self.program)
         #: the documents front ends read (what was taught, the model, results, exports)
         self.docs = SessionDocuments(
-            scene, self.teaching, self.program, self.executor, self.log, self.where
+            scene, self.teaching, self.program, self.executor, self.log, self.where, self.builder
         )
 
     # ===== inputs ==================================================================
@@ -379,9 +379,11 @@ class Session:
         memory = usable_memory(saved.memory, self.scene)
         with self.lock:
             self.teaching.completed_tasks = saved.completed_tasks
-            self.program.resume(saved.program_steps)
+            self.program.resume(saved.program_steps, saved.pending_moves, saved.list_unconfirmed)
             state = model.from_memory(memory, self.teaching.defaults)
             self.teaching.resume(state, {p: v for p, v in saved.provenance.items() if p in memory})
+            if self.program.listed is None:
+                self._next_move(Modality.TYPED)  # the task kept was complete: the next move begins
             self.log.changed()
 
     def _next_move(self, modality: Modality) -> None:

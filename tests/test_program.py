@@ -15,6 +15,7 @@ from studio.cli.run import parse_script, play
 from studio.paths import ROOT
 from studio.scene import load_scene
 from studio.session import Session
+from studio.task.autosave import read_autosave
 from studio.task.program import FORMAT, program_chart, program_from_json
 from studio.task.taskfile import TaskFileError
 
@@ -227,3 +228,76 @@ def test_parse_batch_gives_a_program_only_for_several_moves(tmp_path):
     ]
     assert several["params"]["object"] == "red_cube"  # the frame is the first move's
     assert "program" not in single and single["params"]["destination"] == "box"
+
+
+def test_the_moves_said_but_not_taught_survive_the_autosave(session, tmp_path):
+    """The studio stops while the first move is taught: the second move (said, not taught) is in
+    the file, and the restored session teaches it after the first, without the words being said
+    again."""
+    session.say("put the red cube in the box and the blue cube in the tray")
+    settle(session)
+    session.confirm(True)  # the red cube; the box is still to confirm
+    path = tmp_path / "autosave.json"
+    session.save_autosave(path)
+    data = json.loads(path.read_text())
+    assert data["format"] == "teachin-autosave/1"
+    assert data["pending_moves"] == [
+        {"values": {"object": "blue_cube", "destination": "tray"}, "listed": False}
+    ]
+    kept = read_autosave(path, session.scene)
+    assert kept.to_json(session.scene)["pending_moves"] == data["pending_moves"]
+    again = new_session(session.scene)
+    try:
+        again.load_autosave(path)  # the kept task is complete: it is a step, the next begins
+        assert again.docs.program_lines() == ["the red cube into the box", "(being taught)"]
+        asked = []
+        while again.dialogue_state == "Confirm":
+            settle(again)
+            asked.append(again.highlighted)
+            again.confirm(True)
+        assert asked == ["blue_cube", "tray"]
+        program = again.program.program
+        assert program is not None
+        assert [(t.values["object"], t.values["destination"]) for t in program.steps] == [
+            ("red_cube", "box"),
+            ("blue_cube", "tray"),
+        ]
+    finally:
+        again.cell.close()
+
+
+def test_an_unanswered_list_is_asked_again_after_a_restart(session, tmp_path):
+    session.say("put all the cubes in the box")
+    path = tmp_path / "autosave.json"
+    session.save_autosave(path)
+    data = json.loads(path.read_text())
+    assert data["list_unconfirmed"] is True
+    assert [m["values"]["object"] for m in data["pending_moves"]] == ["red_cube", "blue_cube"]
+    again = new_session(session.scene)
+    try:
+        again.load_autosave(path)
+        assert robot_lines(again)[-1] == "I'll move the red cube and the blue cube. OK?"
+        again.say("yes")
+        while again.dialogue_state == "Confirm":
+            settle(again)
+            again.confirm(True)
+        program = again.program.program
+        assert program is not None
+        assert [t.values["object"] for t in program.steps] == ["red_cube", "blue_cube"]
+    finally:
+        again.cell.close()
+
+
+def test_a_kept_move_whose_object_left_the_scene_is_dropped(session, tmp_path):
+    from studio.task.autosave import autosave_from_json
+
+    session.say("put the red cube in the box and the blue cube in the tray")
+    data = session.docs.autosaved().to_json(session.scene)
+    data["pending_moves"][0]["values"]["object"] = "no_such_twin"
+    saved = autosave_from_json(data, session.scene)
+    again = new_session(session.scene)
+    try:
+        again.resume(saved)
+        assert again.program.pending == []
+    finally:
+        again.cell.close()

@@ -35,6 +35,7 @@ from studio.dialogue.slots import (
 from studio.dialogue.tokens import match_at, remove_phrases, tokenize
 from studio.dialogue.vocabulary import Vocabulary
 from studio.scene import Scene
+from studio.task.model import Param
 
 INTENTS = (
     "teach",
@@ -110,6 +111,9 @@ class Understanding:
     execute: bool = False  # "... and go": also asks to run once taught
     same: bool = False  # "do the same with the blue cube": the move before, with this object
     listed: bool = False  # one of the moves of "all the cubes" (confirmed as a list)
+    #: values a move brings with it, not words: a move said before the studio stopped, kept in
+    #: its autosave as the values it was to teach (the object stays a Reference)
+    preset: Mapping[Param, Any] = field(default_factory=dict, compare=False)
 
 
 class LanguageModel:

@@ -9,7 +9,7 @@ nothing; the dialogue decides what to do with what it returns.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from studio.dialogue import replies
@@ -88,12 +88,24 @@ class ParameterBuilder:
             if u.force > MAX_FORCE:
                 out.replies.append(f"The most I can grip with is {MAX_FORCE:.0f} N; I'll use that.")
         self._poses(u, state, modality, out)
+        for p, v in u.preset.items():  # a move kept in an autosave: its values, not words
+            if p not in out.params:
+                out.add(p, v, modality)
         if u.pose_label:
             poses, said = self.current_pose_as(u.pose_label, state, tcp())
             out.replies.extend(said)
             for p, v in poses.items():
                 out.add(p, v, modality)
         return out
+
+    def move_values(self, u: Understanding) -> dict[Param, Any]:
+        """What a move said but not yet taught would teach, as values (what an autosave keeps of
+        it): its object, destination, release, force and poses, grounded in the world now. (A
+        pose label, "this is the grasp", means the arm's pose when it is taught: not kept.)"""
+        obj = u.object.best if u.object is not None else None
+        state = TaskState(memory={Param.O: obj} if obj is not None else {})
+        plain = replace(u, pose_label=None)
+        return dict(self.build(plain, None, Modality.TYPED, state, lambda: Pose((0, 0, 0))).params)
 
     def _object(
         self, u: Understanding, pointed: list[tuple[str, float]], modality: Modality, out: Built

@@ -13,12 +13,13 @@ from __future__ import annotations
 from typing import Any
 
 from studio.dialogue import replies
-from studio.dialogue.language import Understanding
+from studio.dialogue.language import Reference, Understanding
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
 from studio.dialogue.vocabulary import plurals
 from studio.scene import Scene
 from studio.task import model
+from studio.task.autosave import KeptMove
 from studio.task.model import Param
 from studio.task.program import Program
 from studio.task.taskfile import TaskFileError, TaughtTask, task_from_json
@@ -103,14 +104,49 @@ class ProgramTeaching:
         self.teaching.start_over()
         return self.pending.pop(0)
 
-    def resume(self, steps: list[dict[str, Any]]) -> None:
-        """The steps kept in an autosave (a step that no longer fits the scene is left out)."""
+    def resume(
+        self, steps: list[dict[str, Any]], pending: list[KeptMove], list_unconfirmed: bool
+    ) -> None:
+        """The steps and the moves still to teach kept in an autosave (a step that no longer fits
+        the scene is left out, a move without its object too); an "all the cubes" list the person
+        had not answered is asked again."""
         self.forget()
         for data in steps:
             try:
                 self.steps.append(task_from_json(data, self.scene, where="<autosave>"))
             except TaskFileError:
                 continue
+        moves = [u for u in (self._move_of(m.usable(self.scene)) for m in pending) if u is not None]
+        if list_unconfirmed and len(moves) > 1:
+            self.queue(moves[0], tuple(moves[1:]))
+        else:
+            self.pending = moves
+
+    def waiting(self) -> tuple[list[Understanding], bool]:
+        """The moves said but not yet taught, in order, and whether they are a list ("all the
+        cubes") still to confirm; what an autosave keeps of the program beyond its steps."""
+        if self.held is not None:
+            return [self.held, *self.pending], True
+        return list(self.pending), False
+
+    def _move_of(self, kept: KeptMove) -> Understanding | None:
+        """A kept move as the dialogue reads one: its object a reference (so it is confirmed as
+        any new object is), the rest the values it brings."""
+        objects = kept.candidates.get(Param.O) or (
+            (str(kept.values[Param.O]),) if Param.O in kept.values else ()
+        )
+        if not objects:
+            return None
+        preset: dict[Param, Any] = {p: v for p, v in kept.values.items() if p is not Param.O}
+        dests = kept.candidates.get(Param.D, ())
+        return Understanding(
+            "teach",
+            object=_kept_reference(objects, "object"),
+            destination=_kept_reference(dests, "destination") if dests else None,
+            text="(kept in the autosave)",
+            listed=kept.listed,
+            preset=preset,
+        )
 
     def lines(self) -> list[str]:
         """Each step of the program as said ('the red cube into the box'), the one being taught
@@ -196,6 +232,10 @@ class ProgramTeaching:
         """Start over: no steps, no pending moves, nothing running."""
         self.steps, self.pending, self.run, self.running = [], [], [], None
         self._announced, self.known, self.held, self.listed = 0, set(), None, None
+
+
+def _kept_reference(ids: tuple[str, ...], role: str) -> Reference:
+    return Reference(" or ".join(ids), False, ids, (1.0,) * len(ids), len(ids) > 1, role)
 
 
 def _best(u: Understanding) -> str | None:

@@ -2,7 +2,8 @@
 
 The studio writes it after every change and reads it back with ``--autosave``:
 the task being taught (the values in S_m and who taught each), the tasks
-finished before it and, while a program is taught, its steps taught so far. Versioned, with a schema (static/autosave.schema.json), so
+finished before it and, while a program is taught, its steps taught so far and the moves
+said but not yet taught (``pending_moves``, each as the values it is to teach). Versioned, with a schema (static/autosave.schema.json), so
 a file from another program or another scene is refused with a clear message
 instead of being read as an empty session. Files from before the format was
 versioned (``{"memory", "provenance", "completed_tasks"}``) are still read.
@@ -22,6 +23,7 @@ from typing import Any
 
 from studio import jsonio, schemas
 from studio.scene import Scene
+from studio.task import model
 from studio.task.model import Param
 from studio.task.taskfile import Provenance, SurfacePoint, decode_value, encode_value
 
@@ -42,9 +44,19 @@ class Autosaved:
     completed_tasks: list[dict[str, Any]] = field(default_factory=list)
     #: a program's steps taught before the task being taught (teachin-task/1 documents)
     program_steps: list[dict[str, Any]] = field(default_factory=list)
+    #: a program's moves said but not yet taught, in order
+    pending_moves: list[KeptMove] = field(default_factory=list)
+    #: the pending moves are "all the cubes", whose list the person had not yet confirmed
+    list_unconfirmed: bool = False
 
     def to_json(self, scene: Scene) -> dict[str, Any]:
-        steps = {"program_steps": list(self.program_steps)} if self.program_steps else {}
+        steps: dict[str, Any] = (
+            {"program_steps": list(self.program_steps)} if self.program_steps else {}
+        )
+        if self.pending_moves:
+            steps["pending_moves"] = [m.to_json() for m in self.pending_moves]
+        if self.list_unconfirmed and self.pending_moves:
+            steps["list_unconfirmed"] = True
         return {
             "format": FORMAT,
             "scene": {"name": scene.name, "hash": scene.content_hash},
@@ -54,6 +66,47 @@ class Autosaved:
             "completed_tasks": list(self.completed_tasks),
             **steps,
         }
+
+
+@dataclass(frozen=True)
+class KeptMove:
+    """A move said but not yet taught, kept as the values it is to teach (its object, its
+    destination, release, force...): words would need the utterance around them to be read
+    again ("and the blue one in the tray"). A value still to choose among several twins (an
+    ambiguous object) is kept as its ``candidates``."""
+
+    values: Mapping[Param, Any] = field(default_factory=dict)
+    candidates: Mapping[Param, tuple[str, ...]] = field(default_factory=dict)
+    listed: bool = False  # one of "all the cubes"
+
+    @classmethod
+    def of(cls, values: Mapping[Param, Any], listed: bool) -> KeptMove:
+        plain = {p: v for p, v in values.items() if not isinstance(v, model.Candidates)}
+        several = {p: v.values for p, v in values.items() if isinstance(v, model.Candidates)}
+        return cls(plain, several, listed)
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "values": {p.value: encode_value(p, v) for p, v in self.values.items()}
+        }
+        if self.candidates:
+            out["candidates"] = {p.value: list(ids) for p, ids in self.candidates.items()}
+        return {**out, "listed": self.listed}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> KeptMove:
+        values = {Param(k): decode_value(Param(k), v) for k, v in data["values"].items()}
+        several = {Param(k): tuple(v) for k, v in data.get("candidates", {}).items()}
+        return cls(values, several, bool(data.get("listed", False)))
+
+    def usable(self, scene: Scene) -> KeptMove:
+        """The move without what no longer fits the scene (a twin removed since)."""
+        several = {
+            p: ids
+            for p, ids in self.candidates.items()
+            if all(_usable(p, i, scene) for i in ids) and ids
+        }
+        return KeptMove(usable_memory(self.values, scene), several, self.listed)
 
 
 def usable_memory(memory: Mapping[Param, Any], scene: Scene) -> dict[Param, Any]:
@@ -149,6 +202,7 @@ def autosave_from_json(data: Any, scene: Scene, where: str = "<autosave>") -> Au
     try:
         memory = {Param(k): decode_value(Param(k), v) for k, v in data["memory"].items()}
         prov = {Param(k): Provenance.from_json(v) for k, v in data["provenance"].items()}
+        pending = [KeptMove.from_json(m) for m in data.get("pending_moves", [])]
     except (ValueError, KeyError, TypeError) as exc:
         raise AutosaveError(f"{where}: {exc}") from None
     return Autosaved(
@@ -156,4 +210,6 @@ def autosave_from_json(data: Any, scene: Scene, where: str = "<autosave>") -> Au
         {p: v for p, v in prov.items() if p in memory},
         list(data["completed_tasks"]),
         list(data.get("program_steps", [])),
+        pending,
+        bool(data.get("list_unconfirmed", False)),
     )
