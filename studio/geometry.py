@@ -90,13 +90,19 @@ def inside_container(obj: Twin, obj_pose: Pose, box: Twin, box_pose: Pose) -> bo
     return inside and -rim - FLOOR_SLACK < bottom < rim - RIM_SLACK
 
 
-def support_height(twin: Twin, pose: Pose, xy: Sequence[float]) -> float | None:
+def support_height(
+    twin: Twin, pose: Pose, xy: Sequence[float], below: float = math.inf
+) -> float | None:
     """The height an object dropped at ``xy`` comes to rest on in this twin, or None if not over it.
 
-    A container's floor, a surface's or any other twin's top (a box on a box stays on top).
+    A container's floor, a surface's or any other twin's top (a box on a box stays on top); in a
+    rack of shelves, the highest board under ``xy`` whose top is not above ``below`` (an object
+    between two boards rests on the lower one).
     """
     inv = inverse_matrix(pose)
     local = inv[:2, :2] @ (float(xy[0]), float(xy[1])) + inv[:2, 2] * pose.position[2] + inv[:2, 3]
+    if twin.shelving:
+        return _board_below(twin, pose, (float(local[0]), float(local[1])), below)
     hx, hy = twin.size[0] / 2, twin.size[1] / 2
     if twin.shape == "cylinder" or twin.shape == "sphere":
         over = math.hypot(local[0], local[1]) <= hx
@@ -106,6 +112,17 @@ def support_height(twin: Twin, pose: Pose, xy: Sequence[float]) -> float | None:
         return None
     bottom = pose.position[2] - twin.size[2] / 2
     return bottom + twin.wall if twin.container else bottom + twin.size[2]
+
+
+def _board_below(twin: Twin, pose: Pose, local: tuple[float, float], below: float) -> float | None:
+    """The top of the highest board of a rack under a point of its frame, not above ``below``."""
+    tops = [
+        pose.position[2] + c[2] + h[2]
+        for h, c in zip(*board_boxes(twin), strict=True)
+        if abs(local[0] - c[0]) <= h[0] and abs(local[1] - c[1]) <= h[1]
+    ]
+    fitting = [t for t in tops if t <= below]
+    return max(fitting) if fitting else None
 
 
 @lru_cache(maxsize=256)
@@ -132,6 +149,43 @@ def open_box_parts(
         [0, -hy + hw, 0],
     ]
     return halves, offsets
+
+
+def board_boxes(twin: Twin) -> tuple[list[list[float]], list[list[float]]]:
+    """Half extents and centre offsets of a rack's boards: one per declared part (its box)."""
+    return (
+        [[s / 2 for s in p.size] for p in twin.parts],
+        [list(p.center) for p in twin.parts],
+    )
+
+
+def shelving_parts(twin: Twin) -> tuple[list[list[float]], list[list[float]]]:
+    """A rack of shelves as boxes: its boards (one per part) and two side panels at its -y and +y
+    ends, ``wall`` thick, its full depth and height; open at the front, back and top.
+
+    The one decomposition the simulator's bodies, the view, the collision model and the tracked
+    world's resting heights all use, so a level is where every one of them thinks it is.
+    """
+    sx, sy, sz = twin.size
+    halves, offsets = board_boxes(twin)
+    hw = twin.wall / 2
+    for side in (-1, 1):
+        halves.append([sx / 2, hw, sz / 2])
+        offsets.append([0.0, side * (sy / 2 - hw), 0.0])
+    return halves, offsets
+
+
+def level_of(twin: Twin, pose: Pose, point: Sequence[float]) -> str | None:
+    """The level (part id) of a rack a point stands on: the highest board under it, not above it."""
+    inv = inverse_matrix(pose)
+    local = (inv @ np.array([*(float(v) for v in point[:3]), 1.0]))[:3]
+    best: tuple[float, str] | None = None
+    for part, h, c in zip(twin.parts, *board_boxes(twin), strict=True):
+        top = c[2] + h[2]
+        over = abs(local[0] - c[0]) <= h[0] and abs(local[1] - c[1]) <= h[1]
+        if over and top <= local[2] + 1e-6 and (best is None or top > best[0]):
+            best = (top, part.id)
+    return best[1] if best else None
 
 
 def open_cylinder_parts(

@@ -81,11 +81,17 @@ class Twin:
     #: every colour word of a twin of several colours ("black and red"); ``color`` is the first
     colors: tuple[str, ...] = ()
     parts: tuple[Part, ...] = ()
+    #: a rack of shelves: its parts are boards, with two side panels (studio.geometry.shelving_parts)
+    shelving: bool = False
 
     @property
     def nouns(self) -> tuple[str, ...]:
         """The head noun and its synonyms: every word a person may call it by."""
         return (self.name, *self.synonyms)
+
+    @property
+    def part_ids(self) -> tuple[str, ...]:
+        return tuple(p.id for p in self.parts)
 
     def part(self, part_id: str) -> Part:
         for p in self.parts:
@@ -243,7 +249,8 @@ def _describe_location(data: Any, path: list[Any]) -> str:
 
 def _twin_from_dict(d: dict[str, Any], where: str) -> Twin:
     container = bool(d.get("container", False))
-    surface = bool(d.get("surface", False))
+    shelving = bool(d.get("shelving", False))
+    surface = bool(d.get("surface", shelving))
     shape = d.get("shape", "mesh" if "mesh" in d else "box")
     size = vec3(d.get("size", _DEFAULT_SIZE))  # the schema checked: three numbers
     if "position" in d:
@@ -253,6 +260,11 @@ def _twin_from_dict(d: dict[str, Any], where: str) -> Twin:
     colors = _colors(d.get("color"))
     if shape == "mesh" and "mesh" not in d:
         raise SceneError(f"{where}: twin '{d['id']}', field 'mesh': shape 'mesh' needs a mesh file")
+    if shelving and (shape != "box" or container or not d.get("parts")):
+        raise SceneError(
+            f"{where}: twin '{d['id']}', field 'shelving': a rack of shelves is a box-shaped "
+            "surface (not a container) whose parts are its boards; give at least one part"
+        )
     return Twin(
         id=d["id"],
         name=" ".join(d["name"].lower().split()),
@@ -274,6 +286,7 @@ def _twin_from_dict(d: dict[str, Any], where: str) -> Twin:
         static=bool(d.get("static", container or surface)),
         wall=float(d.get("wall", 0.01)),
         parts=_parts(d.get("parts", []), d["id"], where),
+        shelving=shelving,
     )
 
 

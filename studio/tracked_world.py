@@ -79,7 +79,7 @@ class TrackedWorld:
         for t in self._others(twin_id):
             if t.container:  # on a container's rim is not in it, and on nothing else known
                 continue
-            top = support_height(t, self.pose_of(t.id), pose.position)
+            top = support_height(t, self.pose_of(t.id), pose.position, bottom + REST_TOLERANCE)
             if top is not None and abs(bottom - top) <= REST_TOLERANCE:
                 if best is None or top > best[0]:
                     best = (top, t.id)
@@ -166,7 +166,7 @@ class TrackedWorld:
         best = 0.0
         for t in self._others(obj.id):
             tpose = self.pose_of(t.id)
-            top = support_height(t, tpose, (x, y))
+            top = support_height(t, tpose, (x, y), z)
             if top is None:
                 continue
             if t.container and not _fits_inside(obj, m, t, tpose):
@@ -179,7 +179,7 @@ class TrackedWorld:
         """The highest support top under ``xy`` that is not above ``ceiling`` (0 over nothing)."""
         best = 0.0
         for t in self._others(exclude):
-            top = support_height(t, self.pose_of(t.id), xy)
+            top = support_height(t, self.pose_of(t.id), xy, ceiling)
             if top is not None and top <= ceiling:
                 best = max(best, top)
         return best

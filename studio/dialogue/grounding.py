@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 
 from studio.dialogue import lexicon as lx
 from studio.dialogue.vocabulary import Vocabulary
+from studio.geometry import level_of, support_height
 from studio.pose import Vec3, vec3
 from studio.scene import Scene, Twin
 
@@ -32,6 +33,8 @@ RUNNER_UP = 0.6
 #: Score kept by a candidate when a categorical word fitted nothing and was relaxed.
 RELAXED = 0.5
 TIE = 0.02
+#: a thing's bottom may be this far above a rack's board and still stand on that level
+LEVEL_SLACK = 0.01
 
 
 @dataclass(frozen=True)
@@ -277,7 +280,9 @@ class Grounder:
             i: s
             for i, s in scores.items()
             if i not in anchor_ids
-            and self._satisfies(desc.relation or "", self.position(i, pos), anchors, anchor_ids, i)
+            and self._satisfies(
+                desc.relation or "", self.position(i, pos), anchors, anchor_ids, i, _part(desc)
+            )
         }
         if not fitting:
             return (
@@ -333,12 +338,18 @@ class Grounder:
         return [self.position(c, pos) for c in tied], set(tied)
 
     def _satisfies(
-        self, relation: str, p: Vec3, anchors: list[Vec3], anchor_ids: set[str], twin_id: str
+        self,
+        relation: str,
+        p: Vec3,
+        anchors: list[Vec3],
+        anchor_ids: set[str],
+        twin_id: str,
+        part: str | None = None,
     ) -> bool:
         if relation in ("near", "far"):
             return True
         if relation == "in":
-            return any(self._holds(a, twin_id, p) for a in anchor_ids)
+            return any(self._holds(a, twin_id, p, part) for a in anchor_ids)
         if relation == "under":  # within the landmark's footprint, lower than it
             return any(self._inside(p, a) and p[2] < self.twins[a].position[2] for a in anchor_ids)
         for a in anchors:
@@ -352,12 +363,16 @@ class Grounder:
                 return True
         return False
 
-    def _holds(self, holder_id: str, twin_id: str, p: Vec3) -> bool:
+    def _holds(self, holder_id: str, twin_id: str, p: Vec3, part: str | None = None) -> bool:
         """Whether the thing rests in or on the holder: a container around it, or the highest
-        surface under it (the jar on the rack is not "on the table" the rack stands on)."""
+        surface under it (the jar on the rack is not "on the table" the rack stands on); on a
+        rack's named level ("the cube on the middle shelf"), on that board."""
         if not self._inside(p, holder_id):
             return False
         holder = self.twins[holder_id]
+        if holder.shelving and part is not None and holder.part_ids and part in holder.part_ids:
+            bottom = (p[0], p[1], p[2] - self.twins[twin_id].size[2] / 2 + LEVEL_SLACK)
+            return level_of(holder, holder.pose, bottom) == part
         if holder.container or not holder.surface:
             return True
         return self.support(twin_id, {twin_id: p})[:1] == (holder_id,)
@@ -373,15 +388,20 @@ class Grounder:
     def support(self, twin_id: str, positions: Mapping[str, Vec3] | None = None) -> tuple[str, ...]:
         """The surfaces under a twin, highest first (the table under the mug)."""
         p = self.position(twin_id, positions or {})
-        under = [
-            s
+        tops = {
+            s: self._top_under(s, p)
             for s in self.pools["destination"]
-            if s != twin_id
-            and self.twins[s].surface
-            and self._inside(p, s)
-            and self.twins[s].top_z <= p[2] + 1e-6
-        ]
-        return tuple(sorted(under, key=lambda s: -self.twins[s].top_z))
+            if s != twin_id and self.twins[s].surface and self._inside(p, s)
+        }
+        under = [s for s, top in tops.items() if top is not None and top <= p[2] + 1e-6]
+        return tuple(sorted(under, key=lambda s: -(tops[s] or 0.0)))
+
+    def _top_under(self, surface_id: str, p: Vec3) -> float | None:
+        """The top of a surface under a point: its top, or a rack's board below the point."""
+        s = self.twins[surface_id]
+        if not s.shelving:
+            return s.top_z
+        return support_height(s, s.pose, p[:2], p[2] + 1e-6)
 
     def _rank(
         self, scores: dict[str, float], keys: Sequence[Mapping[str, float]] = ()
@@ -400,6 +420,11 @@ class Grounder:
         return Grounding(
             tuple(i for i, _ in ranked), tuple(round(min(1.0, s), 4) for _, s in ranked), tied > 1
         )
+
+
+def _part(desc: Description) -> str | None:
+    """The part of the landmark a relation names ("on the middle shelf of the rack")."""
+    return desc.landmark.part if isinstance(desc.landmark, Description) else None
 
 
 def _keep_fitting(scores: dict[str, float], fits) -> dict[str, float]:  # noqa: ANN001

@@ -24,7 +24,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from studio.geometry import open_box_parts
+from studio.geometry import open_box_parts, shelving_parts
 from studio.paths import ROBOTS_DIR
 from studio.pose import Pose
 from studio.scene import Scene, Twin
@@ -260,12 +260,16 @@ def held_spheres(obj: Twin, obj_in_tcp: Pose) -> tuple[np.ndarray, np.ndarray]:
 
 
 def twin_boxes(twin: Twin, pose: Pose) -> list[Box]:
-    """A twin as boxes: a solid one, or an open container's floor and four walls."""
+    """A twin as boxes: a solid one, an open container's floor and four walls, or a rack's
+    boards and side panels."""
     m = pose.matrix()
     rot, pos = m[:3, :3], m[:3, 3]
-    if not twin.container:
+    if twin.shelving:
+        halves, offsets = shelving_parts(twin)
+    elif twin.container:
+        halves, offsets = open_box_parts(twin.size, twin.wall)
+    else:
         return [Box(twin.name, pos, rot, np.asarray(twin.size, dtype=float) / 2)]
-    halves, offsets = open_box_parts(twin.size, twin.wall)
     return [
         Box(twin.name, pos + rot @ np.asarray(o, dtype=float), rot, np.asarray(h, dtype=float))
         for h, o in zip(halves, offsets, strict=True)

@@ -19,7 +19,7 @@ import pybullet as pb
 import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
-from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts
+from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts, shelving_parts
 from studio.pose import Pose
 from studio.scene import Scene, Twin, resolve_mesh
 from studio.ur10.model import ARM_JOINTS, FINGER_JOINTS, HOME_JOINTS, TCP_LINK, resolved_urdf
@@ -126,6 +126,11 @@ class World:
         c = self.client
         if t.container and t.shape in ("box", "cylinder"):
             col, vis = self._open_box_shapes(t)
+        elif t.shelving:
+            halves, offsets = shelving_parts(t)
+            col, vis = self._compound_shapes(
+                t, halves, offsets, [[0.0, 0.0, 0.0, 1.0]] * len(halves)
+            )
         else:
             col, vis = self._primitive_shapes(t)
         mass = 0.0 if t.static else t.mass
@@ -160,12 +165,22 @@ class World:
 
     def _open_box_shapes(self, t: Twin) -> tuple[int, int]:
         """An open box: a floor and four walls, as one compound body."""
-        c = self.client
         if t.shape == "cylinder":
             halves, offsets, turns = open_cylinder_parts(t.size, t.wall)
         else:
             halves, offsets = open_box_parts(t.size, t.wall)
             turns = [[0.0, 0.0, 0.0, 1.0]] * len(halves)
+        return self._compound_shapes(t, halves, offsets, turns)
+
+    def _compound_shapes(
+        self,
+        t: Twin,
+        halves: list[list[float]],
+        offsets: list[list[float]],
+        turns: list[list[float]],
+    ) -> tuple[int, int]:
+        """Boxes (in the twin's frame) as one compound body's collision and visual shapes."""
+        c = self.client
         n = len(halves)
         col = c.createCollisionShapeArray(
             [pb.GEOM_BOX] * n,

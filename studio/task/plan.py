@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from studio.geometry import support_height
 from studio.grasp import (
     MAX_GRASP_WIDTH,
     PAD_REACH,
@@ -43,6 +44,8 @@ PERSON = "person"
 FOLLOW_TOLERANCE = 0.01
 RIM_CLEARANCE = 0.05  # object bottom above a container's rim when carried in / dropped
 SURFACE_CLEARANCE = 0.08
+#: a spot on a rack's level may sit this far above its board and still name it
+LEVEL_SLACK = 0.01
 RETREAT = 0.12
 CARRY_CLEARANCE = 0.05
 PALM_CLEARANCE = 0.015  # the palm's bottom this far above a container's rim at the lowest
@@ -261,8 +264,13 @@ def destination_poses(
         xy = dest.point[:2] if dest.point else tpose.position[:2]
         lift = top + RIM_CLEARANCE - floor
     else:
-        floor = top
         xy = dest.point[:2] if dest.point else free_spot(cell.world, scene, target, obj)
+        if target.shelving and not dest.point:  # "on the rack": its top level's middle
+            xy = top_level_centre(target, tpose)
+        floor = top
+        if target.shelving:  # the board the spot is on (a point names its level), else the highest
+            ceiling = dest.point[2] + LEVEL_SLACK if dest.point else math.inf
+            floor = support_height(target, tpose, xy, ceiling) or top
         lift = SURFACE_CLEARANCE
     resting = Pose((xy[0], xy[1], floor + obj.size[2] / 2 + 0.002), obj_pose.wxyz)
     place_tcp = resting.compose(task.grasp)
@@ -273,6 +281,13 @@ def destination_poses(
         if place_tcp.position[2] < lowest:
             place_tcp = Pose((*place_tcp.position[:2], lowest), place_tcp.wxyz)
     return above, (above if task.release == "drop" else place_tcp)
+
+
+def top_level_centre(rack: Twin, pose: Pose) -> tuple[float, float]:
+    """Where "on the rack" puts a thing: the middle of its highest board."""
+    top = max(rack.parts, key=lambda p: p.center[2] + p.size[2] / 2)
+    x, y, _ = pose.compose(Pose(top.center)).position
+    return x, y
 
 
 def handover_point(scene: Scene) -> tuple[float, float, float]:

@@ -21,7 +21,7 @@ import trimesh
 import viser
 from viser.extras import ViserUrdf
 
-from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts
+from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts, shelving_parts
 from studio.pose import Pose, vec3
 from studio.robot import RobotState
 from studio.scene import Scene, Twin, resolve_mesh
@@ -250,8 +250,8 @@ def _moved(shown: Pose | None, now: Pose) -> bool:
 
 def twin_parts(t: Twin, base_dir: Path) -> list[tuple[str, dict]]:
     """The primitives that draw a twin, in its own frame: (kind, keyword arguments)."""
-    if t.container and t.shape == "box":
-        halves, offsets = open_box_parts(t.size, t.wall)
+    if (t.container and t.shape == "box") or t.shelving:
+        halves, offsets = shelving_parts(t) if t.shelving else open_box_parts(t.size, t.wall)
         return [
             ("box", {"dimensions": tuple(2 * h for h in half), "position": tuple(off)})
             for half, off in zip(halves, offsets, strict=True)

@@ -1,0 +1,105 @@
+"""Shelf levels and room under things, on scenes/storage.json: a stepped rack whose boards are
+real in every world (pybullet's bodies, the tracked world's resting heights, the collision
+model), so "the middle shelf of the rack" is where the object ends up, on both back ends."""
+
+from __future__ import annotations
+
+import pytest
+from cells import new_session, settle
+
+from studio.geometry import level_of, shelving_parts, support_height
+from studio.motion.collision import twin_boxes
+from studio.paths import ROOT
+from studio.scene import SceneError, load_scene, scene_from_dict
+from studio.session import Session
+
+SCENE = ROOT / "scenes" / "storage.json"
+
+
+@pytest.fixture(scope="module")
+def storage():
+    return load_scene(SCENE)
+
+
+def confirm_all(s: Session) -> None:
+    while s.dialogue_state == "Confirm":
+        settle(s)
+        s.confirm(True)
+
+
+def level_reached(s: Session, obj: str) -> str | None:
+    """The rack's level the object stands on now (its bottom on that board)."""
+    scene, world = s.scene, s.cell.world
+    x, y, z = world.pose_of(obj).position
+    bottom = z - scene.twin(obj).size[2] / 2 + 0.005
+    return level_of(scene.twin("rack"), world.pose_of("rack"), (x, y, bottom))
+
+
+def test_a_rack_is_its_boards_and_two_side_panels(storage):
+    rack = storage.twin("rack")
+    halves, offsets = shelving_parts(rack)
+    assert len(halves) == len(rack.parts) + 2  # a board per level, two side panels
+    boxes = twin_boxes(rack, rack.pose)
+    assert len(boxes) == len(halves)  # the collision model sees the same boards
+    tops = sorted(round(float(b.center[2] + b.half[2]), 3) for b in boxes[:3])
+    assert tops == [0.02, 0.16, 0.3]
+    # over the middle board, an object between it and the top of the rack rests on it
+    assert support_height(rack, rack.pose, (0.7, 0.4), below=0.25) == pytest.approx(0.16)
+    assert support_height(rack, rack.pose, (0.7, 0.4), below=0.1) is None  # no board below
+    assert support_height(rack, rack.pose, (0.88, 0.4)) == pytest.approx(0.30)
+
+
+def test_a_rack_needs_its_boards(storage):
+    bad = {
+        "format": "teachin-scene/1",
+        "name": "bad",
+        "twins": [{"id": "rack", "name": "rack", "shelving": True, "size": [0.3, 0.3, 0.3]}],
+    }
+    with pytest.raises(SceneError, match="field 'shelving'"):
+        scene_from_dict(bad)
+
+
+@pytest.mark.parametrize(
+    "level, z",
+    [("bottom_shelf", 0.045), ("middle_shelf", 0.185), ("top_shelf", 0.325)],
+)
+@pytest.mark.parametrize("backend", ["kinematic", "sim"])
+def test_the_named_level_is_where_the_cube_is_placed(storage, backend, level, z):
+    s = new_session(storage, backend)
+    try:
+        s.say(f"put the red cube on the {level.replace('_', ' ')} of the rack")
+        confirm_all(s)
+        s.say("go")
+        settle(s, 240)
+        assert s.execution_outcome["status"] == "success", s.execution_outcome
+        assert s.cell.world.resting_in("red_cube") == "rack"
+        assert level_reached(s, "red_cube") == level
+        assert s.cell.world.pose_of("red_cube").position[2] == pytest.approx(z, abs=0.006)
+    finally:
+        s.cell.close()
+
+
+def test_on_the_rack_is_its_top_level(storage):
+    s = new_session(storage)
+    try:
+        s.say("put the red cube on the rack")
+        confirm_all(s)
+        s.say("go")
+        settle(s, 240)
+        assert s.execution_outcome["status"] == "success"
+        assert level_reached(s, "red_cube") == "top_shelf"
+    finally:
+        s.cell.close()
+
+
+def test_the_level_a_thing_stands_on_picks_it(storage):
+    s = new_session(storage)
+    try:
+        s.say("take the cube on the middle shelf and put it in the box")
+        assert s.highlighted == "black_cube"  # the only cube on that board, not the four cubes
+        confirm_all(s)
+        s.say("go")
+        settle(s, 240)
+        assert s.cell.world.resting_in("black_cube") == "box"
+    finally:
+        s.cell.close()
