@@ -175,6 +175,23 @@ def shelving_parts(twin: Twin) -> tuple[list[list[float]], list[list[float]]]:
     return halves, offsets
 
 
+def underside(twin: Twin, pose: Pose, xy: Sequence[float]) -> float | None:
+    """How high the lowest part of a twin is over ``xy`` (a rack's lowest board there, any other
+    twin's bottom), or None where nothing of it is overhead."""
+    inv = inverse_matrix(pose)
+    local = inv[:2, :2] @ (float(xy[0]), float(xy[1])) + inv[:2, 2] * pose.position[2] + inv[:2, 3]
+    if twin.shelving:
+        bottoms = [
+            pose.position[2] + c[2] - h[2]
+            for h, c in zip(*board_boxes(twin), strict=True)
+            if abs(local[0] - c[0]) <= h[0] and abs(local[1] - c[1]) <= h[1]
+        ]
+        return min(bottoms) if bottoms else None
+    if abs(local[0]) > twin.size[0] / 2 or abs(local[1]) > twin.size[1] / 2:
+        return None
+    return pose.position[2] - twin.size[2] / 2
+
+
 def level_of(twin: Twin, pose: Pose, point: Sequence[float]) -> str | None:
     """The level (part id) of a rack a point stands on: the highest board under it, not above it."""
     inv = inverse_matrix(pose)

@@ -1,17 +1,20 @@
-"""Shelf levels and room under things, on scenes/storage.json: a stepped rack whose boards are
-real in every world (pybullet's bodies, the tracked world's resting heights, the collision
-model), so "the middle shelf of the rack" is where the object ends up, on both back ends."""
+"""Shelf levels, room under things and counting, on scenes/storage.json: a stepped rack whose
+boards are real in every world (pybullet's bodies, the tracked world's resting heights, the
+collision model), so "the middle shelf of the rack" is where the object ends up on both back
+ends; "under the bench" is a spot below it with room; "the two cubes" of four is asked about."""
 
 from __future__ import annotations
 
 import pytest
-from cells import new_session, settle
+from cells import new_session, robot_lines, settle
 
 from studio.geometry import level_of, shelving_parts, support_height
 from studio.motion.collision import twin_boxes
 from studio.paths import ROOT
 from studio.scene import SceneError, load_scene, scene_from_dict
 from studio.session import Session
+from studio.task.model import Param
+from studio.task.taskfile import SurfacePoint
 
 SCENE = ROOT / "scenes" / "storage.json"
 
@@ -101,5 +104,96 @@ def test_the_level_a_thing_stands_on_picks_it(storage):
         s.say("go")
         settle(s, 240)
         assert s.cell.world.resting_in("black_cube") == "box"
+    finally:
+        s.cell.close()
+
+
+def test_under_the_bench_is_a_spot_below_it_with_room(storage):
+    s = new_session(storage)
+    try:
+        s.say("put the red ball under the bench")
+        confirm_all(s)
+        dest = s.state.memory[Param.D]
+        assert isinstance(dest, SurfacePoint) and dest.twin == "table"
+        x, y, z = s.where.destination_point(dest)
+        bench = storage.twin("bench")
+        assert abs(x - bench.position[0]) < bench.size[0] / 2  # within its footprint,
+        assert abs(y - bench.position[1]) < bench.size[1] / 2 - bench.wall  # between its legs
+        assert z == pytest.approx(0.0)  # on the table, below the seat
+    finally:
+        s.cell.close()
+
+
+@pytest.mark.parametrize(
+    "said, reply",
+    [
+        ("put the bottle under the bench", "There's no room under the bench for the bottle."),
+        ("put the red cube under the box", "There's no room under the box for the red cube."),
+        ("put the red cube under the table", "There's no room under the table for the red cube."),
+    ],
+)
+def test_no_room_under_it_is_said_and_nothing_is_taught(storage, said, reply):
+    s = new_session(storage)
+    try:
+        s.say(said)
+        assert reply in robot_lines(s)
+        assert Param.D not in s.state.memory
+    finally:
+        s.cell.close()
+
+
+def test_both_balls_are_confirmed_as_a_list_and_both_placed(storage):
+    s = new_session(storage)
+    try:
+        s.say("put both balls in the box")
+        assert robot_lines(s)[-1] == "I'll move the red ball and the white ball. OK?"
+        s.say("yes")
+        confirm_all(s)
+        s.say("go")
+        settle(s, 480)
+        assert s.cell.world.resting_in("red_ball") == "box"
+        assert s.cell.world.resting_in("white_ball") == "box"
+    finally:
+        s.cell.close()
+
+
+@pytest.mark.parametrize(
+    "said, reply",
+    [
+        ("put the two cubes in the box", "I see four cubes; which two?"),
+        ("put both cubes in the box", "I see four cubes; which two?"),
+        ("pick up the two red cubes", "I see only one red cube, not two; which do you mean?"),
+    ],
+)
+def test_a_count_that_does_not_fit_is_asked_about(storage, said, reply):
+    s = new_session(storage)
+    try:
+        s.say(said)
+        assert reply in robot_lines(s)
+        assert Param.O not in s.state.memory and s.state.candidate is None
+        assert s.program.pending == []
+    finally:
+        s.cell.close()
+
+
+def test_two_cubes_said_without_the_are_chosen_and_confirmed_as_a_list(storage):
+    s = new_session(storage)
+    try:
+        s.say("put two cubes in the box")
+        assert robot_lines(s)[-1] == "I'll move the red cube and the blue cube. OK?"
+        s.say("yes")
+        confirm_all(s)
+        program = s.program.program
+        assert program is not None
+        assert [t.values["object"] for t in program.steps] == ["red_cube", "blue_cube"]
+    finally:
+        s.cell.close()
+
+
+def test_the_two_cubes_on_the_left_are_picked_by_the_spatial_cue(storage):
+    s = new_session(storage)
+    try:
+        s.say("put the two cubes on the left in the tray")
+        assert robot_lines(s)[-1] == "I'll move the red cube and the green cube. OK?"
     finally:
         s.cell.close()

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field, replace
 
 from studio.dialogue import lexicon as lx
 from studio.dialogue.vocabulary import Vocabulary
-from studio.geometry import level_of, support_height
-from studio.pose import Vec3, vec3
+from studio.geometry import level_of, support_height, underside
+from studio.pose import Pose, Vec3, vec3
 from studio.scene import Scene, Twin
 
 #: Two positions closer than this (metres) along the measured direction are a tie.
@@ -35,6 +35,8 @@ RELAXED = 0.5
 TIE = 0.02
 #: a thing's bottom may be this far above a rack's board and still stand on that level
 LEVEL_SLACK = 0.01
+#: less room than this under a twin is no room under it ("under the box" on the table)
+MIN_ROOM = 0.02
 
 
 @dataclass(frozen=True)
@@ -395,6 +397,23 @@ class Grounder:
         }
         under = [s for s, top in tops.items() if top is not None and top <= p[2] + 1e-6]
         return tuple(sorted(under, key=lambda s: -(tops[s] or 0.0)))
+
+    def room_under(
+        self, twin_id: str, surfaces: Sequence[str], positions: Mapping[str, Vec3] | None = None
+    ) -> tuple[str, ...]:
+        """The surfaces below a twin that leave room under it (a bench on legs, a shelf on the
+        wall; not a box standing on the table, nor the table itself)."""
+        p = self.position(twin_id, positions or {})
+        t = self.twins[twin_id]
+        ceiling = underside(t, Pose.from_xyz_yaw(p, math.radians(t.yaw)), p[:2])
+        if ceiling is None:
+            return ()
+        return tuple(
+            s
+            for s in surfaces
+            if (top := self._top_under(s, (p[0], p[1], ceiling))) is not None
+            and ceiling - top > MIN_ROOM
+        )
 
     def _top_under(self, surface_id: str, p: Vec3) -> float | None:
         """The top of a surface under a point: its top, or a rack's board below the point."""

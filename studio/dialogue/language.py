@@ -21,8 +21,8 @@ from itertools import chain
 from typing import Any
 
 from studio.dialogue import lexicon as lx
-from studio.dialogue.grounding import Description, Grounder
-from studio.dialogue.moves import ALL, SAME, MoveSplitter, quantified
+from studio.dialogue.grounding import TIE, Description, Grounder
+from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
 from studio.dialogue.slots import (
     take_approach,
@@ -83,6 +83,8 @@ class Reference:
     between: str | None = None
     #: the spatial words were from the robot's view ("seen from you")
     robot_view: bool = False
+    #: "the two cubes" where the count selects nothing: (the number said, how many fit)
+    counted: tuple[int, int] | None = None
 
     @property
     def best(self) -> str | None:
@@ -165,7 +167,8 @@ class LanguageModel:
                 u = self._understand(["take", *tokens[len(lead) :]], text, positions)
                 return (replace(u, same=u.object is not None),)
             pieces = self.splitter.split(tokens)
-            if len(pieces) == 1 and not quantified(pieces[0][0]):
+            several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
+            if len(pieces) == 1 and not several:
                 return (self._understand(tokens, text, positions),)  # as understand() reads it
             moves: list[Understanding] = []
             for piece, same in pieces:
@@ -174,6 +177,8 @@ class LanguageModel:
             moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
             if len(moves) > 1 and all(m.object is not None for m in moves):
                 return tuple(moves)
+            if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
+                return (moves[0],)  # "the two cubes" of four: which two is asked
             return (self._understand(tokens, text, positions),)
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
             return (Understanding("unknown", text=text if isinstance(text, str) else ""),)
@@ -181,7 +186,11 @@ class LanguageModel:
     def _expanded(
         self, piece: list[str], text: str, positions: Mapping | None
     ) -> list[Understanding]:
-        """A move over "all the cubes" as one move per cube, in the grounding's order."""
+        """A move over "all the cubes" as one move per cube, in the grounding's order; over "the
+        two cubes" as one move per cube when the count selects them."""
+        count = self.splitter.counted(piece)
+        if count is not None:
+            return self._counted(count, piece, text, positions)
         if not quantified(piece):
             return [self._understand(piece, text, positions)]
         plain = remove_phrases(piece, ALL)
@@ -193,6 +202,38 @@ class LanguageModel:
         top = ref.scores[0]
         ids = [c for c, s in zip(ref.candidates, ref.scores, strict=True) if s >= top - 0.02]
         return [replace(u, object=_only(ref, i), listed=True) for i in ids]
+
+    def _counted(
+        self, count: Count, piece: list[str], text: str, positions: Mapping | None
+    ) -> list[Understanding]:
+        """'the two cubes', 'both cups', 'three balls': that many things, one move each.
+
+        The count selects when the best-fitting things number exactly that many, when a spatial
+        cue ranks them ("the two cubes on the left": the first two of the ranking), or, said
+        without "the" ("two cubes"), as the usual scoring ranks them. Otherwise (four cubes for
+        "the two cubes", one for "both") the object stays open, with the count kept for the
+        reply ("I see four cubes; which two?").
+        """
+        u = self._understand(count.without(piece), text, positions)
+        ref = u.object
+        if ref is None or not ref.candidates:
+            return [u]
+        top = ref.scores[0]
+        best = [c for c, s in zip(ref.candidates, ref.scores, strict=True) if s >= top - TIE]
+        desc = ref.description
+        ranked = desc is not None and bool(desc.extreme or desc.ordinal or desc.sizes or (
+            desc.relation and desc.relation != "in"))  # fmt: skip
+        chosen: list[str] | None = None
+        if len(best) == count.n:
+            chosen = best
+        elif len(best) > count.n and not count.definite:
+            chosen = best[: count.n]
+        elif len(best) < count.n and ranked and len(ref.candidates) >= count.n:
+            chosen = list(ref.candidates[: count.n])
+        if chosen is None:
+            seen = len(best) if len(best) > count.n else len(ref.candidates)
+            return [replace(u, object=replace(ref, ambiguous=True, counted=(count.n, seen)))]
+        return [replace(u, object=_only(ref, i), listed=True) for i in chosen]
 
     # ----------------------------------------------------------------- steps
     def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
@@ -376,6 +417,8 @@ class LanguageModel:
             else None
         )
         support = self.grounder.support(anchor, positions)
+        if desc.relation == "under":  # "under the bench": what is below it, if there is room
+            support = self.grounder.room_under(anchor, support, positions)
         return Reference(
             phrase.text,
             False,

@@ -11,10 +11,12 @@ the box" and "take the cup, then put it on the tray" stay one task.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from studio.dialogue import lexicon as lx
 from studio.dialogue.noun_phrases import NounPhraseReader
 from studio.dialogue.tokens import match_at
+from studio.dialogue.vocabulary import plurals
 
 #: Words that end one move and begin the next ("then" alone is a filler inside one move).
 SEQUENCE = lx.phrases(
@@ -29,6 +31,12 @@ SAME = lx.phrases(
 )  # fmt: skip
 #: Quantifiers that expand over the scene ("all the cubes", "every cube", "each ball").
 ALL = lx.phrases("all the", "all of the", "all", "every", "each", "each of the", "all those")
+#: Counts before a plural noun ("the two cubes", "both cups", "three balls"): how many things.
+COUNTS: dict[str, int] = {
+    "both": 2,
+    **{w: int(n) for w, n in lx.NUMBER_WORDS.items() if 2 <= n <= 12 and n == int(n)},
+}
+_DEFINITE = frozenset({"the", "these", "those", "all", "my", "your"})
 _VERBS = lx.PICK_VERBS | lx.PLACE_VERBS | lx.GIVE_VERBS
 _COORDINATORS = frozenset({"and", ",", "plus"})
 
@@ -38,6 +46,29 @@ class MoveSplitter:
 
     def __init__(self, reader: NounPhraseReader) -> None:
         self.reader = reader
+        nouns = {n.split()[-1] for t in reader.vocabulary.scene.twins for n in t.nouns}
+        self._plural_nouns = frozenset(p for n in nouns for p in plurals(n))
+
+    def counted(self, tokens: Sequence[str]) -> Count | None:
+        """A number before a plural noun: "the two cubes", "both cubes", "three cups", "two of
+        the balls" (the first), with whether it is definite ("the two cubes" means two known
+        ones; "two cubes" any two)."""
+        for i, t in enumerate(tokens):
+            n = COUNTS.get(t) or (int(t) if t.isdigit() and 2 <= int(t) <= 12 else None)
+            if n is None:
+                continue
+            j = i + 1
+            partitive = j < len(tokens) and tokens[j] == "of"
+            j += 1 if partitive else 0
+            j += 1 if j < len(tokens) and tokens[j] == "the" else 0
+            found = self.reader.read(tokens, j, relations=False) if j < len(tokens) else None
+            if found is None or not any(w in self._plural_nouns for w in tokens[j : found[1]]):
+                continue
+            if t == "both" and tokens[found[1] : found[1] + 1] in (["and"], [","]):
+                continue  # "both the cube and the ball": a coordination, not a count
+            definite = t == "both" or (i > 0 and tokens[i - 1] in _DEFINITE)
+            return Count(i, j, n, definite and not (partitive and t != "both"))
+        return None
 
     def split(self, tokens: Sequence[str]) -> list[tuple[list[str], bool]]:
         """Token lists, one per move, each with whether it is "the same with" the move before."""
@@ -121,6 +152,24 @@ class MoveSplitter:
             return [piece]
         tail = piece[k:]
         return [head + obj + tail for obj in objects]
+
+
+@dataclass(frozen=True)
+class Count:
+    """A said count: the count word's index, where its noun phrase starts, the number, and
+    whether it is definite ("the two cubes": known ones; "two cubes": any two)."""
+
+    at: int
+    phrase: int
+    n: int
+    definite: bool
+
+    def without(self, tokens: Sequence[str]) -> list[str]:
+        """The move's words without the count, with a determiner: "put the cubes in the box"."""
+        head = list(tokens[: self.at])
+        if head and head[-1] in _DEFINITE:
+            head.pop()
+        return [*head, "the", *tokens[self.phrase :]]
 
 
 def _has_goal(tokens: Sequence[str]) -> bool:

@@ -15,6 +15,7 @@ from typing import Any
 from studio.dialogue import replies
 from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
+from studio.dialogue.vocabulary import plurals
 from studio.dialogue.world_queries import WorldQueries, twin_of
 from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, grasp_width, lifted
 from studio.pose import Pose
@@ -74,7 +75,7 @@ class ParameterBuilder:
         pointed = list(gesture.result.candidates) if gesture else []
         out.replies.extend(f"I don't know '{w}'." for w in _set_aside(u))
         self._object(u, pointed, modality, out)
-        dest = self._destination(u.destination, gesture, pointed, state)
+        dest = self._destination(u.destination, gesture, pointed, state, out)
         if dest is not None:
             deictic = u.destination is not None and u.destination.deictic
             out.add(Param.D, dest, Modality.POINTING if deictic else modality)
@@ -110,6 +111,10 @@ class ParameterBuilder:
     def _object(
         self, u: Understanding, pointed: list[tuple[str, float]], modality: Modality, out: Built
     ) -> None:
+        if u.object is not None and u.object.counted is not None and not pointed:
+            out.replies.append(replies.miscounted(*u.object.counted, self._kind(u.object)))
+            out.explained = True
+            return
         ids = self.ground(u.object, pointed, graspable=True)
         too_wide = [i for i in ids if not can_grasp(self.scene.twin(i))]
         if too_wide and len(too_wide) == len(ids):
@@ -125,6 +130,12 @@ class ParameterBuilder:
             deictic = u.object is not None and u.object.deictic
             value = model.Candidates(ids) if len(ids) > 1 else ids[0]
             out.add(Param.O, value, Modality.POINTING if deictic else modality)
+
+    def _kind(self, ref: Reference) -> tuple[str, str]:
+        """The things a count was about, singular and plural: "red cube", "red cubes"."""
+        noun = self.scene.twin(ref.candidates[0]).name if ref.candidates else "thing"
+        colours = " ".join(ref.description.colours) + " " if ref.description is not None else ""
+        return (colours + noun).strip(), (colours + plurals(noun)[0]).strip()
 
     def _poses(self, u: Understanding, state: TaskState, modality: Modality, out: Built) -> None:
         """Approach side and lift height: poses relative to the object being taught."""
@@ -172,9 +183,12 @@ class ParameterBuilder:
         gesture: Gesture | None,
         pointed: list[tuple[str, float]],
         state: TaskState,
+        out: Built,
     ) -> Any:
         if ref is None:
             return None
+        if ref.beside is not None and ref.beside[0] == "under" and not ref.deictic:
+            return self._under(ref, ref.beside[1], _object_of(out, state), out)
         if ref.candidates and ref.candidates[0] == PERSON:
             return PERSON
         if ref.deictic:
@@ -192,6 +206,22 @@ class ParameterBuilder:
         if beside and self.scene.has(beside[1]) and self.scene.twin(ids[0]).surface:
             return self.where.spot_beside(ids[0], beside[1], _object_taught(state))
         return model.Candidates(tuple(ids)) if ref.ambiguous and len(ids) > 1 else ids[0]
+
+    def _under(self, ref: Reference, landmark: str, obj: str | None, out: Built) -> Any:
+        """'under the bench': a spot on what is below it, or a reply saying there is no room."""
+        surfaces = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).surface]
+        spot = (
+            self.where.spot_under(surfaces[0], landmark, obj)
+            if surfaces and self.scene.has(landmark)
+            else None
+        )
+        if spot is None and self.scene.has(landmark):
+            what = replies.describe(self.scene, obj) if obj else "anything"
+            out.replies.append(
+                f"There's no room under {replies.describe(self.scene, landmark)} for {what}."
+            )
+            out.explained = True
+        return spot
 
     def _pointed_destination(self, gesture: Gesture, pointed: list[tuple[str, float]]) -> Any:
         dests = [i for i, _ in pointed if self.scene.has(i) and self.scene.twin(i).is_destination]
@@ -225,6 +255,16 @@ def _object_taught(state: TaskState) -> str | None:
     if c is not None and c.param is Param.O:
         return twin_of(c.value)
     return None
+
+
+def _object_of(out: Built, state: TaskState) -> str | None:
+    """The object this input names, else the one already taught (or under confirmation)."""
+    given = out.params.get(Param.O)
+    if isinstance(given, str):
+        return given
+    if isinstance(given, model.Candidates):
+        return twin_of(given)
+    return _object_taught(state)
 
 
 def _set_aside(u: Understanding) -> tuple[str, ...]:

@@ -43,6 +43,24 @@ def confirm_question(scene: Scene, param: str, value: Any) -> str:
     return f"Should it go {preposition(scene, value)} {describe(scene, value)}?"
 
 
+NUMBERS = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six", 7: "seven",
+           8: "eight", 9: "nine", 10: "ten", 11: "eleven", 12: "twelve"}  # fmt: skip
+
+
+def number(n: int) -> str:
+    return NUMBERS.get(n, str(n))
+
+
+def miscounted(said: int, seen: int, kind: tuple[str, str]) -> str:
+    """'the two cubes' where the scene has four (or one): what is there, and the question.
+
+    ``kind``: the things said, singular and plural ("red cube", "red cubes")."""
+    if seen > said:
+        return f"I see {number(seen)} {kind[1]}; which {number(said)}?"
+    things = kind[0] if seen == 1 else kind[1]
+    return f"I see only {number(seen)} {things}, not {number(said)}; which do you mean?"
+
+
 def preposition(scene: Scene, value: Any) -> str:
     twin_id = getattr(value, "twin", value)
     if isinstance(twin_id, str) and scene.has(twin_id) and scene.twin(twin_id).container:

@@ -13,8 +13,10 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from studio.dialogue.pointing import PointingResult, resolve_ray
-from studio.geometry import in_box
+from studio.geometry import in_box, support_height, underside
 from studio.grasp import default_grasp
 from studio.pose import Pose, is_vector, vec3
 from studio.robot import WorldModel
@@ -30,6 +32,8 @@ OVER_DESTINATION = 0.35
 POINT_MARGIN = (0.02, 0.02, 0.05)
 #: A side of a twin ("the front of the table") as a fraction of its extent from its centre.
 SIDE_INSET = 0.3
+#: "under the bench": the room left above the object's top
+UNDER_ROOM = 0.01
 
 
 def twin_of(value: Any) -> str:
@@ -99,6 +103,41 @@ class WorldQueries:
         top = self.pose(surface_id).position[2] + self.scene.twin(surface_id).size[2] / 2
         x, y = pa[0] + (pb[0] - pa[0]) * k, pa[1] + (pb[1] - pa[1]) * k
         return self.surface_point(surface_id, (x, y, top))
+
+    def spot_under(
+        self, surface_id: str, landmark_id: str, object_id: str | None
+    ) -> SurfacePoint | None:
+        """'under the bench': a point on the surface below the landmark, within its footprint,
+        where the object fits under it (its height and UNDER_CLEARANCE below the landmark's
+        lowest board or bottom) and clear of what else stands there; None when there is no room.
+        """
+        scene = self.scene
+        obj = scene.twin(object_id) if object_id and scene.has(object_id) else scene.graspable[0]
+        landmark, lpose = scene.twin(landmark_id), self.pose(landmark_id)
+        spose = self.pose(surface_id)
+        others = [
+            (self.pose(t.id).position, max(t.size[:2]) / 2)
+            for t in scene.twins
+            if not t.surface and t.id not in (landmark_id, obj.id)
+        ]
+        inset = [landmark.size[k] / 2 - max(obj.size[:2]) / 2 - landmark.wall for k in (0, 1)]
+        if min(inset) < 0:
+            return None
+        best: tuple[float, tuple[float, float, float]] | None = None
+        for gx in np.linspace(-inset[0], inset[0], 7):
+            for gy in np.linspace(-inset[1], inset[1], 7):
+                x, y, _ = lpose.compose(Pose((float(gx), float(gy), 0.0))).position
+                floor = support_height(scene.twin(surface_id), spose, (x, y))
+                ceiling = underside(landmark, lpose, (x, y))
+                if floor is None or ceiling is None or ceiling - floor < obj.size[2] + UNDER_ROOM:
+                    continue
+                clear = min((math.hypot(x - o[0], y - o[1]) - r for o, r in others), default=1.0)
+                if clear < max(obj.size[:2]) / 2 + 0.01:
+                    continue
+                score = min(clear, 0.1) - 0.01 * math.hypot(gx, gy)  # clear, then central
+                if best is None or score > best[0]:
+                    best = (score, (float(x), float(y), floor))
+        return None if best is None else self.surface_point(surface_id, best[1])
 
     def part_spot(self, twin_id: str, part: str, side: tuple[float, float]) -> SurfacePoint:
         """A place in or on a twin: a declared part's top centre, or for a side word (``side``,
