@@ -52,6 +52,16 @@ def test_a_rack_is_its_boards_and_two_side_panels(storage):
     assert support_height(rack, rack.pose, (0.88, 0.4)) == pytest.approx(0.30)
 
 
+def test_the_view_draws_the_same_boards(storage):
+    from studio.ui.view import twin_parts
+
+    rack = storage.twin("rack")
+    drawn = twin_parts(rack, SCENE.parent)
+    halves, offsets = shelving_parts(rack)
+    assert [kw["position"] for _, kw in drawn] == [tuple(o) for o in offsets]
+    assert [kw["dimensions"] for _, kw in drawn] == [tuple(2 * h for h in half) for half in halves]
+
+
 def test_a_rack_needs_its_boards(storage):
     bad = {
         "format": "teachin-scene/1",
