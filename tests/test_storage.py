@@ -207,3 +207,21 @@ def test_the_two_cubes_on_the_left_are_picked_by_the_spatial_cue(storage):
         assert robot_lines(s)[-1] == "I'll move the red cube and the green cube. OK?"
     finally:
         s.cell.close()
+
+
+def test_which_two_is_answered_by_naming_them(storage):
+    """After "I see four cubes; which two?", "the red cube and the blue cube" is two moves to the
+    box said before: the second goes where the first goes."""
+    s = new_session(storage)
+    try:
+        s.say("put the two cubes in the box")
+        s.say("the red cube and the blue cube")
+        confirm_all(s)
+        program = s.program.program
+        assert program is not None
+        assert [(t.values["object"], t.values["destination"]) for t in program.steps] == [
+            ("red_cube", "box"),
+            ("blue_cube", "box"),
+        ]
+    finally:
+        s.cell.close()

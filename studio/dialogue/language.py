@@ -176,7 +176,7 @@ class LanguageModel:
                     moves.append(_same_as(u, moves[-1]) if same and moves else u)
             moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
             if len(moves) > 1 and all(m.object is not None for m in moves):
-                return tuple(moves)
+                return tuple(_goal_shared(moves))
             if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
                 return (moves[0],)  # "the two cubes" of four: which two is asked
             return (self._understand(tokens, text, positions),)
@@ -534,6 +534,14 @@ def _one_takes_the_noun(roles: Roles) -> Roles:
 def _only(ref: Reference, twin_id: str) -> Reference:
     """One of the things "all the cubes" means, as a reference of its own."""
     return replace(ref, candidates=(twin_id,), scores=(1.0,), ambiguous=False, deictic=False)
+
+
+def _goal_shared(moves: list[Understanding]) -> list[Understanding]:
+    """Objects said together with no goal ("the red cube and the blue cube", "pick up the cup
+    and the ball"): each later one goes where the one before is taught to go."""
+    if any(m.destination is not None or m.same or m.listed for m in moves):
+        return moves
+    return [moves[0], *(replace(m, same=True) for m in moves[1:])]
 
 
 def _same_as(u: Understanding, before: Understanding) -> Understanding:

@@ -127,8 +127,8 @@ class MoveSplitter:
     def _coordinated(self, piece: list[str]) -> list[list[str]]:
         """'put (both) the cube and the ball in the box' -> one piece per object."""
         v = next((k for k, t in enumerate(piece) if t in _VERBS), None)
-        if v is None:
-            return [piece]
+        if v is None:  # "the red cube and the blue cube" (answering "which two?")
+            v = -1
         k = v + 1
         while k < len(piece) and piece[k] in lx.PARTICLES:
             k += 1
