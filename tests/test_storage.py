@@ -225,3 +225,20 @@ def test_which_two_is_answered_by_naming_them(storage):
         ]
     finally:
         s.cell.close()
+
+
+def test_a_level_already_used_gets_a_clear_spot(storage):
+    s = new_session(storage)
+    try:
+        for cube in ("red", "blue"):
+            s.say(f"put the {cube} cube on the middle shelf of the rack")
+            confirm_all(s)
+            s.say("go")
+            settle(s, 240)
+            assert s.execution_outcome["status"] == "success", s.execution_outcome
+            assert level_reached(s, f"{cube}_cube") == "middle_shelf"
+        world = s.cell.world
+        red, blue = world.pose_of("red_cube").position, world.pose_of("blue_cube").position
+        assert ((red[0] - blue[0]) ** 2 + (red[1] - blue[1]) ** 2) ** 0.5 > 0.06  # side by side
+    finally:
+        s.cell.close()

@@ -199,7 +199,7 @@ class ParameterBuilder:
         if ref.part is not None and not ref.ambiguous:
             view = self.language.robot_view if ref.robot_view else self.language.grounder
             side = view.side_axis(ref.part)
-            return self.where.part_spot(ids[0], ref.part, side)
+            return self.where.part_spot(ids[0], ref.part, side, _object_of(out, state))
         beside = ref.beside
         if beside and ref.between and self.scene.twin(ids[0]).surface:
             return self.where.spot_between(ids[0], beside[1], ref.between)

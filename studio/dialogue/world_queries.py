@@ -34,6 +34,12 @@ POINT_MARGIN = (0.02, 0.02, 0.05)
 SIDE_INSET = 0.3
 #: "under the bench": the room left above the object's top
 UNDER_ROOM = 0.01
+#: a part's middle is free for the object when this far from everything else there
+PART_GAP = 0.02
+#: what stands this high over a part's top is on that part (and crowds it)
+PART_HEIGHT = 0.25
+#: room kept between a placed object and a part's edge, for the gripper's fingers
+HAND_ROOM = 0.04
 
 
 def twin_of(value: Any) -> str:
@@ -139,18 +145,62 @@ class WorldQueries:
                     best = (score, (float(x), float(y), floor))
         return None if best is None else self.surface_point(surface_id, best[1])
 
-    def part_spot(self, twin_id: str, part: str, side: tuple[float, float]) -> SurfacePoint:
-        """A place in or on a twin: a declared part's top centre, or for a side word (``side``,
-        a floor-plan direction) a point towards that side, inset so that a thing fits there."""
+    def part_spot(
+        self, twin_id: str, part: str, side: tuple[float, float], object_id: str | None = None
+    ) -> SurfacePoint:
+        """A place in or on a twin: on a declared part's top, its middle unless something stands
+        there (then the clearest point of the part the object fits on), or for a side word
+        (``side``, a floor-plan direction) a point towards that side, inset so a thing fits."""
         twin = self.scene.twin(twin_id)
         sx, sy, sz = twin.size
         declared = {p.id: p for p in twin.parts}
         if part in declared:
             c, s = declared[part].center, declared[part].size
-            return SurfacePoint(twin_id, (c[0], c[1], c[2] + s[2] / 2))
+            x, y = self._clearest_in_part(twin_id, c, s, object_id)
+            return SurfacePoint(twin_id, (x, y, c[2] + s[2] / 2))
         turn = Pose((0.0, 0.0, 0.0), self.pose(twin_id).wxyz)
         lx, ly, _ = Pose((side[0], side[1], 0.0)).relative_to(turn).position
         return SurfacePoint(twin_id, (lx * sx * SIDE_INSET, ly * sy * SIDE_INSET, sz / 2))
+
+    def _clearest_in_part(
+        self,
+        twin_id: str,
+        center: tuple[float, float, float],
+        size: tuple[float, float, float],
+        object_id: str | None,
+    ) -> tuple[float, float]:
+        """In the twin's frame: the part's middle if the object fits there clear of the others,
+        else the point of the part farthest from them (the middle when nothing is clearer)."""
+        scene = self.scene
+        obj = scene.twin(object_id) if object_id and scene.has(object_id) else None
+        r = max(obj.size[:2]) / 2 if obj is not None else 0.03
+        pose = self.pose(twin_id)
+        local = {
+            t.id: Pose(self.pose(t.id).position).relative_to(pose).position
+            for t in scene.twins
+            if not t.is_destination and t.id != object_id and t.id != twin_id
+        }
+        low, high = center[2] - size[2] / 2 - 0.01, center[2] + size[2] / 2 + PART_HEIGHT
+        others = [
+            (p, max(scene.twin(i).size[:2]) / 2) for i, p in local.items() if low <= p[2] <= high
+        ]
+
+        def clear(x: float, y: float) -> float:
+            gaps = (math.hypot(x - o[0], y - o[1]) - o_r - r for o, o_r in others)
+            return min(gaps, default=1.0)
+
+        if clear(center[0], center[1]) > PART_GAP:
+            return center[0], center[1]
+        ix, iy = (max(size[k] / 2 - r - HAND_ROOM, 0.0) for k in (0, 1))
+        points = [
+            (center[0] + float(dx), center[1] + float(dy))
+            for dx in np.linspace(-ix, ix, 7)
+            for dy in np.linspace(-iy, iy, 7)
+        ]
+        return max(
+            points,
+            key=lambda p: (min(clear(*p), 0.1), -math.hypot(p[0] - center[0], p[1] - center[1])),
+        )
 
     def object_under(self, tcp: Pose) -> str | None:
         """The graspable twin whose grasp point the TCP is on (guiding onto it teaches it)."""
