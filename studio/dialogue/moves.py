@@ -174,7 +174,10 @@ class Count:
 
 def _has_goal(tokens: Sequence[str]) -> bool:
     """Whether a move already says where its object goes ("... in the box")."""
-    return any(match_at(tokens, i, lx.DEST_PREPS) for i in range(len(tokens)))
+    return any(
+        match_at(tokens, i, lx.DEST_PREPS) and tokens[i + 1 : i + 2] != ["between"]
+        for i in range(len(tokens))
+    )  # "the cube in between the mug and the box" says which cube, not where it goes
 
 
 def _with_verbs(moves: list[tuple[list[str], bool]]) -> list[tuple[list[str], bool]]:

@@ -121,8 +121,11 @@ class NounPhraseReader:
             if noun and self._compound_modifier(tokens, j, noun[0]):
                 j += noun[0]  # "the coffee table": the head is "table", not "coffee"
                 continue
+            height = w in lx.EXTREMES and max(noun[1].values()) < 1.0 if noun else False
             if noun and (
-                noun[0] > 1 or not self._is_modifier(w) or not self._more_phrase(tokens, j + 1)
+                noun[0] > 1
+                or not (self._is_modifier(w) or height)  # "the top pot": "top" of "table top"
+                or not self._more_phrase(tokens, j + 1)
             ):
                 nouns, j = noun[1], j + noun[0]
                 break
@@ -157,6 +160,12 @@ class NounPhraseReader:
                 unknown_mods += 1
                 if w not in lx.INTENSIFIERS:
                     set_aside.append(w)
+            elif (
+                w in lx.GENERIC_HEADS
+                and w not in ("one", "ones")
+                and self.vocabulary.noun_at(tokens, j + 1) is not None
+            ):
+                pass  # "the toy box", "the tool tray": a kind before the scene's noun
             elif w in lx.GENERIC_HEADS:
                 generic = True
                 j += 1
@@ -245,7 +254,11 @@ class NounPhraseReader:
         if not unknown or skipped >= 2:
             return False
         k = j + 1  # the modifiers the grammar knows may follow: "the acme red cube"
-        while k < len(tokens) and self._is_modifier(tokens[k]):
+        while (
+            k < len(tokens)
+            and self._is_modifier(tokens[k])
+            and self.vocabulary.noun_at(tokens, k) is None  # "ball" is a shape and a noun
+        ):
             k += 1
         return self.vocabulary.noun_at(tokens, k) is not None
 
@@ -259,7 +272,10 @@ class NounPhraseReader:
         first = self.vocabulary.noun_at(tokens, j)
         if first is None or self.vocabulary.nouns.get(tuple(tokens[j : j + n + after[0]])):
             return False  # the two words are one name ("rubber duck")
-        return max(first[1].values()) < 1.0 or not set(first[1]) & set(after[1])
+        partial = max(first[1].values()) < 1.0
+        if partial and n == 1 and (tokens[j] in lx.EXTREMES or self._is_modifier(tokens[j])):
+            return False  # "the top pot": a height, though "table top" names the table
+        return partial or not set(first[1]) & set(after[1])
 
     def _partitive(self, tokens: Sequence[str], j: int) -> tuple[dict[str, float], int] | None:
         """'the bigger of the two sponges', 'one of the nuts': the noun said after "of"."""
@@ -589,8 +605,7 @@ class RoleReader:
         found = self.reader.read(tokens, i + len(source), relations=False)
         return found[1] if found is not None else None
 
-    @staticmethod
-    def _goals_after(tokens: Sequence[str], i: int) -> int:
+    def _goals_after(self, tokens: Sequence[str], i: int) -> int:
         """How many Destination prepositions follow ``i`` (each starting a phrase)."""
         positions = _POSITION_PHRASES
         relations = _RELATION_PHRASES
@@ -600,6 +615,8 @@ class RoleReader:
                 k += 1
                 continue
             skip = match_at(tokens, k, relations) or match_at(tokens, k, positions)
+            if skip and self.reader._more_phrase(tokens, k + len(skip)):
+                skip = None  # "to the right crate": a goal whose phrase starts with a side
             after_det = tokens[k - 1] in lx.DETERMINERS  # "the in-tray" is a name
             prep = None if skip or after_det else match_at(tokens, k, lx.DEST_PREPS)
             count += prep is not None  # "nearest to the mug", "on the left" say which, not where

@@ -76,7 +76,19 @@ def tokenize(text: str) -> list[str]:
         out.extend(_expand(match.group()))
         if len(out) >= MAX_TOKENS:
             break
-    return out[:MAX_TOKENS]
+    return _sided(out[:MAX_TOKENS])
+
+
+def _sided(tokens: list[str]) -> list[str]:
+    """'the left-hand tray', 'the right hand side': a side, not a hand (a hand stays one at the
+    end of a phrase: "in my left hand")."""
+    out: list[str] = []
+    for k, t in enumerate(tokens):
+        side = k > 0 and tokens[k - 1] in ("left", "right") and t == "hand"
+        if side and k + 1 < len(tokens) and tokens[k + 1].isalpha():
+            continue
+        out.append(t)
+    return out
 
 
 def _expand(token: str) -> tuple[str, ...]:
