@@ -464,13 +464,17 @@ class RoleReader:
         handover = False
         last_verb: str | None = None
         places = any(t in lx.PLACE_VERBS or t in _HANDING or t in lx.SUBJECT_VERBS for t in tokens)
-        object_end = -1
+        object_end = destination_end = -1
         i = 0
         while i < len(tokens):
             t = tokens[i]
             exception = match_at(tokens, i, _EXCEPT)
             if exception and r.object is not None and object_end == i:
                 negate, i = True, i + len(exception)  # "anything but the red cube"
+                continue
+            if exception and r.destination is not None and destination_end == i:
+                negate, i = True, i + len(exception)  # "in any tray but the left one"
+                expect = "destination"
                 continue
             if t in lx.CLAUSE_BREAKS:
                 expect, negate, i = None, False, i + 1
@@ -570,6 +574,7 @@ class RoleReader:
             phrase, i = found
             self._assign(r, phrase, expect, negate, confirming)
             object_end = i if r.object is phrase else -1
+            destination_end = i if r.destination is phrase else -1
             expect, negate = None, False
         if (
             r.person is None
