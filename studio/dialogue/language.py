@@ -172,7 +172,8 @@ class LanguageModel:
                 return (self._understand(tokens, text, positions),)  # as understand() reads it
             moves: list[Understanding] = []
             for piece, same in pieces:
-                for u in self._expanded(piece, text, positions):
+                before = moves[-1].object.description if moves and moves[-1].object else None
+                for u in self._expanded(piece, text, positions, before):
                     moves.append(_same_as(u, moves[-1]) if same and moves else u)
             moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
             if len(moves) > 1 and all(m.object is not None for m in moves):
@@ -184,7 +185,11 @@ class LanguageModel:
             return (Understanding("unknown", text=text if isinstance(text, str) else ""),)
 
     def _expanded(
-        self, piece: list[str], text: str, positions: Mapping | None
+        self,
+        piece: list[str],
+        text: str,
+        positions: Mapping | None,
+        before: Description | None = None,
     ) -> list[Understanding]:
         """A move over "all the cubes" as one move per cube, in the grounding's order; over "the
         two cubes" as one move per cube when the count selects them."""
@@ -192,7 +197,7 @@ class LanguageModel:
         if count is not None:
             return self._counted(count, piece, text, positions)
         if not quantified(piece):
-            return [self._understand(piece, text, positions)]
+            return [self._understand(piece, text, positions, before)]
         plain = remove_phrases(piece, ALL)
         u = self._understand(plain[:1] + ["the"] + plain[1:] if plain[1:2] != ["the"] else plain,
                              text, positions)  # fmt: skip
@@ -236,7 +241,15 @@ class LanguageModel:
         return [replace(u, object=_only(ref, i), listed=True) for i in chosen]
 
     # ----------------------------------------------------------------- steps
-    def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
+    def _understand(
+        self,
+        tokens: list[str],
+        text: str,
+        positions: Mapping | None,
+        before: Description | None = None,
+    ) -> Understanding:
+        """``before``: the Object of the move said before, whose noun "one" takes ("the green
+        glove in the left crate and the orange one in the right crate")."""
         label, tokens = take_pose_label(tokens)
         view, tokens = take_perspective(tokens)
         grounder = self.robot_view if view == "robot" else self.grounder
@@ -270,7 +283,9 @@ class LanguageModel:
         )
         release, soft_force, rest = take_release_and_softness(rest, has_place)
         force = next((f for f in (force, kept_soft, soft_force) if f is not None), None)
-        roles = _one_takes_the_noun(self.roles.roles(rest, confirming=polarity == "confirm"))
+        roles = _one_takes_the_noun(
+            self.roles.roles(rest, confirming=polarity == "confirm"), before
+        )
         obj = self._reference(roles.object, "object", positions, grounder)
         if (
             obj is not None
@@ -515,8 +530,13 @@ def _dropping(ref: Reference, ids: set[str]) -> Reference:
     )
 
 
-def _one_takes_the_noun(roles: Roles) -> Roles:
-    """'don't take the red can, take the yellow one': "one" is the noun said with it."""
+def _one_takes_the_noun(roles: Roles, before: Description | None = None) -> Roles:
+    """'don't take the red can, take the yellow one': "one" is the noun said with it; in a move
+    after another ("..., and the orange one in the right crate"), the noun of the move before."""
+    if before is not None and before.nouns and roles.object is not None:
+        d = roles.object.description
+        if _says_one(roles.object, d):
+            roles.object = dc_replace(roles.object, description=dc_replace(d, nouns=before.nouns))
     if roles.rejected is None:
         return roles
     same_role = roles.rejected_role  # the phrase "one" stands beside
@@ -524,11 +544,18 @@ def _one_takes_the_noun(roles: Roles) -> Roles:
         p, q = getattr(roles, name), getattr(roles, source)
         if p is None or q is None or not q.description.nouns:
             continue
-        d = p.description
-        if d.nouns or p.bare or d.relation or d.anything or not (d.colours or d.sizes or d.extreme):
+        if not _says_one(p, p.description):
             continue
-        setattr(roles, name, dc_replace(p, description=dc_replace(d, nouns=q.description.nouns)))
+        nouns = q.description.nouns
+        setattr(roles, name, dc_replace(p, description=dc_replace(p.description, nouns=nouns)))
     return roles
+
+
+def _says_one(p: Phrase, d: Description) -> bool:
+    """'the yellow one', 'the bigger one': a phrase with modifiers and no noun of its own."""
+    return not (d.nouns or p.bare or d.relation or d.anything) and bool(
+        d.colours or d.sizes or d.extreme
+    )
 
 
 def _only(ref: Reference, twin_id: str) -> Reference:
