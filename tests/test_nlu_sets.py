@@ -28,10 +28,8 @@ MAX_WRONG = {
     "blind": 0,
     "blind_alike": 0,
     "dev_alike": 0,
-    "blind_alike2": 12,  # held at its first score (90.8 %) until fixed
+    "blind_alike2": 0,
 }
-#: a set measured below the floor when it arrived, held at that first score until fixed
-FIRST_SCORE = {"blind_alike2": 0.907}
 
 
 def _bench() -> ModuleType:
@@ -70,7 +68,7 @@ def test_exact_frame_accuracy(path: Path) -> None:
     n, wrong = _wrong(path)
     accuracy = 1 - len(wrong) / n
     listed = "\n".join(wrong[:20])
-    assert accuracy >= FIRST_SCORE.get(path.stem, MIN_EXACT), (
+    assert accuracy >= MIN_EXACT, (
         f"{path.name}: exact-frame {accuracy:.1%} < {MIN_EXACT:.0%}\n{listed}"
     )
 

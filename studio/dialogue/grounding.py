@@ -22,7 +22,7 @@ from studio.dialogue import lexicon as lx
 from studio.dialogue.vocabulary import Vocabulary
 from studio.geometry import level_of, support_height, underside
 from studio.pose import Pose, Vec3, vec3
-from studio.scene import Scene, Twin
+from studio.scene import Part, Scene, Twin
 
 #: Two positions closer than this (metres) along the measured direction are a tie.
 SPATIAL_MARGIN = 0.03
@@ -33,6 +33,8 @@ RUNNER_UP = 0.6
 #: Score kept by a candidate when a categorical word fitted nothing and was relaxed.
 RELAXED = 0.5
 TIE = 0.02
+#: the sides of a twin a person may name ("the front of the table", "the right side")
+SIDE_WORDS = frozenset({"front", "back", "left", "right", "middle"})
 #: a thing's bottom may be this far above a rack's board and still stand on that level
 LEVEL_SLACK = 0.01
 #: less room than this under a twin is no room under it ("under the box" on the table)
@@ -135,6 +137,26 @@ class Grounder:
             "front": (fx, fy),
             "back": (-fx, -fy),
         }.get(side, (0.0, 0.0))
+
+    def declared_part(self, twin_id: str, part: str) -> str:
+        """A side said of a twin with declared parts ("the toolbox's right side") is the part
+        that lies clearly furthest that way (the middle: nearest the centre); a declared part
+        id, or a side of a twin without parts, stays as it is."""
+        twin = self.twins[twin_id]
+        if not twin.parts or part in twin.part_ids or part not in SIDE_WORDS:
+            return part
+        yaw = math.radians(twin.yaw)
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        axis = self.side_axis(part)
+
+        def towards(p: Part) -> float:
+            x, y = p.center[0] * c - p.center[1] * s_, p.center[0] * s_ + p.center[1] * c
+            return -math.hypot(x, y) if part == "middle" else x * axis[0] + y * axis[1]
+
+        ranked = sorted(twin.parts, key=towards, reverse=True)
+        if len(ranked) > 1 and towards(ranked[0]) - towards(ranked[1]) < SPATIAL_MARGIN / 3:
+            return part  # no part is that side of it more than another
+        return ranked[0].id
 
     def position(self, twin_id: str, positions: Mapping[str, Vec3]) -> Vec3:
         p = positions.get(twin_id)

@@ -409,7 +409,9 @@ class LanguageModel:
             g.ambiguous,
             role,
             description=desc,
-            part=desc.part if role == "destination" else None,
+            part=grounder.declared_part(g.candidates[0], desc.part)
+            if role == "destination" and g.candidates and desc.part
+            else None,
             robot_view=grounder is self.robot_view,
         )
 

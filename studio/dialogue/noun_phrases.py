@@ -37,6 +37,8 @@ _SIDES = {
     "centre": "middle",
     "center": "middle",
 }
+#: Nouns a side word may take: "the right side of the toolbox", "the toolbox's left half".
+_SIDE_NOUNS = frozenset({"side", "half", "part", "end", "portion", "section", "area"})
 _EXCEPT = lx.phrases("but", "except", "except for", "other than", "apart from", "but not", "save")
 _ANYTHING = frozenset("anything something whatever".split())
 _CONTAINED_PREPS = frozenset({"in", "inside", "on", "within"})
@@ -373,12 +375,11 @@ class NounPhraseReader:
             if whole is not None:
                 owners &= {twin for twin, _ in whole.nouns} or owners
             part_ids = {p for twin, p in pairs if twin in owners}
-            if not owners:
-                return None
-            base = whole if whole is not None else Description()
-            nouns = tuple((twin, 1.0) for twin in sorted(owners))
-            said = min(part_ids) if len(part_ids) == 1 else None  # "the drawer": one of two
-            return self._part_phrase(tokens, i, end, _with(base, nouns=nouns, part=said))
+            if owners:  # else a part's name said of another twin: "the left side of the plate"
+                base = whole if whole is not None else Description()
+                nouns = tuple((twin, 1.0) for twin in sorted(owners))
+                said = min(part_ids) if len(part_ids) == 1 else None  # "the drawer": one of two
+                return self._part_phrase(tokens, i, end, _with(base, nouns=nouns, part=said))
         noun = self.vocabulary.noun_at(tokens, j)
         if noun is not None:  # "the desk lower drawer" (from "the desk's lower drawer")
             after = self.vocabulary.part_at(tokens, j + noun[0])
@@ -390,10 +391,21 @@ class NounPhraseReader:
                         nouns=tuple((o, 1.0) for o in sorted(owners)), part=min(part_ids)
                     )
                     return self._part_phrase(tokens, i, j + noun[0] + after[0], desc)
+            k = j + noun[0]  # "the toolbox's right side" (from "the toolbox right side")
+            side = _SIDES.get(tokens[k]) if k + 1 < len(tokens) else None
+            scene = self.vocabulary.scene
+            if (
+                side
+                and tokens[k + 1] in _SIDE_NOUNS
+                and any(scene.twin(t).is_destination for t in noun[1])
+            ):
+                desc = Description(nouns=tuple(sorted(noun[1].items())), part=side)
+                return self._part_phrase(tokens, i, k + 2, desc)
         side = _SIDES.get(tokens[j]) if j < len(tokens) and tokens[i] == "the" else None
-        if side is None or not _followed_by(tokens, j, "of") or (i and tokens[i - 1] == "to"):
+        of = j + 2 if j + 1 < len(tokens) and tokens[j + 1] in _SIDE_NOUNS else j + 1
+        if side is None or tokens[of : of + 1] != ["of"] or (i and tokens[i - 1] == "to"):
             return None  # "to the left of the bottle" is beside the bottle, not a side of it
-        whole, end = self._of_whole(tokens, j + 1)
+        whole, end = self._of_whole(tokens, of)
         scene = self.vocabulary.scene
         if whole is None or not any(scene.twin(t).is_destination for t, _ in whole.nouns):
             return None

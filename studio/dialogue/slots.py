@@ -102,10 +102,16 @@ def _ends_clause(tokens: Sequence[str], k: int) -> bool:
     return k >= len(tokens) or tokens[k] in lx.CLAUSE_BREAKS
 
 
+#: "side" after these is a side of a thing ("the toolbox's right side"), not a side grasp
+_SIDE_OF = frozenset({"left", "right", "front", "back", "other", "near", "far", "this", "that"})
+
+
 def take_approach(tokens: list[str]) -> tuple[str | None, list[str]]:
     for approach, options in lx.APPROACHES.items():
         for i in range(len(tokens)):
             found = match_at(tokens, i, options)
+            if found == ("side",) and i > 0 and tokens[i - 1] in _SIDE_OF:
+                continue
             if found:
                 return approach, tokens[:i] + tokens[i + len(found) :]
     return None, tokens
