@@ -122,6 +122,10 @@ def test_under_the_bench_is_a_spot_below_it_with_room(storage):
     s = new_session(storage)
     try:
         s.say("put the red ball under the bench")
+        assert robot_lines(s)[0] == (
+            "There's room under the bench, but I place from above, so the bench will be in my "
+            "way when I run it."
+        )
         confirm_all(s)
         dest = s.state.memory[Param.D]
         assert isinstance(dest, SurfacePoint) and dest.twin == "table"
@@ -130,6 +134,12 @@ def test_under_the_bench_is_a_spot_below_it_with_room(storage):
         assert abs(x - bench.position[0]) < bench.size[0] / 2  # within its footprint,
         assert abs(y - bench.position[1]) < bench.size[1] / 2 - bench.wall  # between its legs
         assert z == pytest.approx(0.0)  # on the table, below the seat
+        s.say("go")
+        settle(s, 240)
+        outcome = s.execution_outcome
+        assert outcome["status"] == "unreachable" and "the bench" in outcome["message"]
+        assert "from above" in outcome["message"]  # refused before the pick, not after it
+        assert s.cell.world.pose_of("red_ball").position == storage.twin("red_ball").position
     finally:
         s.cell.close()
 

@@ -215,12 +215,16 @@ class ParameterBuilder:
             if surfaces and self.scene.has(landmark)
             else None
         )
+        name = replies.describe(self.scene, landmark)
         if spot is None and self.scene.has(landmark):
             what = replies.describe(self.scene, obj) if obj else "anything"
-            out.replies.append(
-                f"There's no room under {replies.describe(self.scene, landmark)} for {what}."
-            )
+            out.replies.append(f"There's no room under {name} for {what}.")
             out.explained = True
+        elif spot is not None:  # said now, not only when "go" is refused
+            out.replies.append(
+                f"There's room under {name}, but I place from above, so {name} will be in my "
+                "way when I run it."
+            )
         return spot
 
     def _pointed_destination(self, gesture: Gesture, pointed: list[tuple[str, float]]) -> Any:

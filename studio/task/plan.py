@@ -202,6 +202,32 @@ def fit_grasp(cell: Cell, scene: Scene, task: PickPlace) -> tuple[PickPlace, str
     )
 
 
+def check_place(cell: Cell, scene: Scene, task: PickPlace, above: Pose) -> None:
+    """Refuse, before anything moves, a place whose way in is blocked at its start: the object
+    held above the destination would be in something ("under the bench", from above). Said
+    then, not after the object was picked and lifted."""
+    kin, world = cell.arm.kinematics, cell.world
+    obj = scene.twin(task.object)
+    rest = [(t, world.pose_of(t.id)) for t in scene.twins if t.id != task.object]
+    holding = CollisionModel.of_cell(kin, scene, rest, (obj, task.grasp.inverse()))
+    ik = kin.ik(above, cell.arm.state().joints)
+    if ik.joints is None:
+        return  # unreachable is said by the motion, in its own words
+    hits = [holding.hits(q) for q in ik.solutions]
+    if all(h is not None for h in hits):
+        hit = holding.hits(ik.joints) or next(h for h in hits if h is not None)
+        raise PlanError(
+            "unreachable",
+            f"I can't bring the {obj.name} down to the {_dest_name(scene, task)} from above "
+            f"without hitting {the(hit)}",
+        )
+
+
+def _dest_name(scene: Scene, task: PickPlace) -> str:
+    d = task.destination.twin
+    return scene.twin(d).name if scene.has(d) else str(d)
+
+
 def grasp_obstacle(cell: Cell, scene: Scene, object_id: str, g: GraspPoses) -> str | None:
     """What a grasp would hit at the pregrasp, on the way in, or at the postgrasp, if anything."""
     kin, world = cell.arm.kinematics, cell.world
@@ -492,6 +518,7 @@ class Execution:
                 self.task, fitted = fit_grasp(self.cell, self.scene, self.task)
                 self.note += fitted
                 wp = plan_waypoints(self.cell, self.scene, self.task)
+                check_place(self.cell, self.scene, self.task, wp.above_destination)
             t = self.task
         except PlanError as exc:
             yield Command("stop")
