@@ -28,11 +28,8 @@ MAX_WRONG = {
     "blind": 0,
     "blind_alike": 0,
     "dev_alike": 0,
-    "blind_alike2": 12,
+    "blind_alike2": 0,
 }
-#: A blind set is committed before the grammar is fixed for it: its floor is what it first scored
-#: (blind_alike2: 118/130 = 90.8 %) until the fixes raise it to the common floor.
-FIRST_SCORE = {"blind_alike2": 0.907}
 
 
 def _bench() -> ModuleType:
@@ -70,9 +67,10 @@ def _wrong(path: Path) -> tuple[int, list[str]]:
 def test_exact_frame_accuracy(path: Path) -> None:
     n, wrong = _wrong(path)
     accuracy = 1 - len(wrong) / n
-    floor = min(MIN_EXACT, FIRST_SCORE.get(path.stem, MIN_EXACT))
     listed = "\n".join(wrong[:20])
-    assert accuracy >= floor, f"{path.name}: exact-frame {accuracy:.1%} < {floor:.1%}\n{listed}"
+    assert accuracy >= MIN_EXACT, (
+        f"{path.name}: exact-frame {accuracy:.1%} < {MIN_EXACT:.1%}\n{listed}"
+    )
 
 
 @pytest.mark.parametrize("path", [p for p in SETS if p.stem in MAX_WRONG], ids=lambda p: p.stem)

@@ -21,8 +21,8 @@ from itertools import chain
 from typing import Any
 
 from studio.dialogue import lexicon as lx
-from studio.dialogue.grounding import Description, Grounder
-from studio.dialogue.moves import ALL, SAME, MoveSplitter, quantified
+from studio.dialogue.grounding import TIE, Description, Grounder
+from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
 from studio.dialogue.slots import (
     take_approach,
@@ -35,6 +35,7 @@ from studio.dialogue.slots import (
 from studio.dialogue.tokens import match_at, remove_phrases, tokenize
 from studio.dialogue.vocabulary import Vocabulary
 from studio.scene import Scene
+from studio.task.model import Param
 
 INTENTS = (
     "teach",
@@ -82,6 +83,8 @@ class Reference:
     between: str | None = None
     #: the spatial words were from the robot's view ("seen from you")
     robot_view: bool = False
+    #: "the two cubes" where the count selects nothing: (the number said, how many fit)
+    counted: tuple[int, int] | None = None
 
     @property
     def best(self) -> str | None:
@@ -110,6 +113,9 @@ class Understanding:
     execute: bool = False  # "... and go": also asks to run once taught
     same: bool = False  # "do the same with the blue cube": the move before, with this object
     listed: bool = False  # one of the moves of "all the cubes" (confirmed as a list)
+    #: values a move brings with it, not words: a move said before the studio stopped, kept in
+    #: its autosave as the values it was to teach (the object stays a Reference)
+    preset: Mapping[Param, Any] = field(default_factory=dict, compare=False)
 
 
 class LanguageModel:
@@ -161,25 +167,37 @@ class LanguageModel:
                 u = self._understand(["take", *tokens[len(lead) :]], text, positions)
                 return (replace(u, same=u.object is not None),)
             pieces = self.splitter.split(tokens)
-            if len(pieces) == 1 and not quantified(pieces[0][0]):
+            several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
+            if len(pieces) == 1 and not several:
                 return (self._understand(tokens, text, positions),)  # as understand() reads it
             moves: list[Understanding] = []
             for piece, same in pieces:
-                for u in self._expanded(piece, text, positions):
+                before = moves[-1].object.description if moves and moves[-1].object else None
+                for u in self._expanded(piece, text, positions, before):
                     moves.append(_same_as(u, moves[-1]) if same and moves else u)
             moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
             if len(moves) > 1 and all(m.object is not None for m in moves):
-                return tuple(moves)
+                return tuple(_goal_shared(moves))
+            if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
+                return (moves[0],)  # "the two cubes" of four: which two is asked
             return (self._understand(tokens, text, positions),)
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
             return (Understanding("unknown", text=text if isinstance(text, str) else ""),)
 
     def _expanded(
-        self, piece: list[str], text: str, positions: Mapping | None
+        self,
+        piece: list[str],
+        text: str,
+        positions: Mapping | None,
+        before: Description | None = None,
     ) -> list[Understanding]:
-        """A move over "all the cubes" as one move per cube, in the grounding's order."""
+        """A move over "all the cubes" as one move per cube, in the grounding's order; over "the
+        two cubes" as one move per cube when the count selects them."""
+        count = self.splitter.counted(piece)
+        if count is not None:
+            return self._counted(count, piece, text, positions)
         if not quantified(piece):
-            return [self._understand(piece, text, positions)]
+            return [self._understand(piece, text, positions, before)]
         plain = remove_phrases(piece, ALL)
         u = self._understand(plain[:1] + ["the"] + plain[1:] if plain[1:2] != ["the"] else plain,
                              text, positions)  # fmt: skip
@@ -190,8 +208,48 @@ class LanguageModel:
         ids = [c for c, s in zip(ref.candidates, ref.scores, strict=True) if s >= top - 0.02]
         return [replace(u, object=_only(ref, i), listed=True) for i in ids]
 
+    def _counted(
+        self, count: Count, piece: list[str], text: str, positions: Mapping | None
+    ) -> list[Understanding]:
+        """'the two cubes', 'both cups', 'three balls': that many things, one move each.
+
+        The count selects when the best-fitting things number exactly that many, when a spatial
+        cue ranks them ("the two cubes on the left": the first two of the ranking), or, said
+        without "the" ("two cubes"), as the usual scoring ranks them. Otherwise (four cubes for
+        "the two cubes", one for "both") the object stays open, with the count kept for the
+        reply ("I see four cubes; which two?").
+        """
+        u = self._understand(count.without(piece), text, positions)
+        ref = u.object
+        if ref is None or not ref.candidates:
+            return [u]
+        top = ref.scores[0]
+        best = [c for c, s in zip(ref.candidates, ref.scores, strict=True) if s >= top - TIE]
+        desc = ref.description
+        ranked = desc is not None and bool(desc.extreme or desc.ordinal or desc.sizes or (
+            desc.relation and desc.relation != "in"))  # fmt: skip
+        chosen: list[str] | None = None
+        if len(best) == count.n:
+            chosen = best
+        elif len(best) > count.n and not count.definite:
+            chosen = best[: count.n]
+        elif len(best) < count.n and ranked and len(ref.candidates) >= count.n:
+            chosen = list(ref.candidates[: count.n])
+        if chosen is None:
+            seen = len(best) if len(best) > count.n else len(ref.candidates)
+            return [replace(u, object=replace(ref, ambiguous=True, counted=(count.n, seen)))]
+        return [replace(u, object=_only(ref, i), listed=True) for i in chosen]
+
     # ----------------------------------------------------------------- steps
-    def _understand(self, tokens: list[str], text: str, positions: Mapping | None) -> Understanding:
+    def _understand(
+        self,
+        tokens: list[str],
+        text: str,
+        positions: Mapping | None,
+        before: Description | None = None,
+    ) -> Understanding:
+        """``before``: the Object of the move said before, whose noun "one" takes ("the green
+        glove in the left crate and the orange one in the right crate")."""
         label, tokens = take_pose_label(tokens)
         view, tokens = take_perspective(tokens)
         grounder = self.robot_view if view == "robot" else self.grounder
@@ -225,7 +283,9 @@ class LanguageModel:
         )
         release, soft_force, rest = take_release_and_softness(rest, has_place)
         force = next((f for f in (force, kept_soft, soft_force) if f is not None), None)
-        roles = _one_takes_the_noun(self.roles.roles(rest, confirming=polarity == "confirm"))
+        roles = _one_takes_the_noun(
+            self.roles.roles(rest, confirming=polarity == "confirm"), before
+        )
         obj = self._reference(roles.object, "object", positions, grounder)
         if (
             obj is not None
@@ -349,7 +409,9 @@ class LanguageModel:
             g.ambiguous,
             role,
             description=desc,
-            part=desc.part if role == "destination" else None,
+            part=grounder.declared_part(g.candidates[0], desc.part)
+            if role == "destination" and g.candidates and desc.part
+            else None,
             robot_view=grounder is self.robot_view,
         )
 
@@ -372,6 +434,8 @@ class LanguageModel:
             else None
         )
         support = self.grounder.support(anchor, positions)
+        if desc.relation == "under":  # "under the bench": what is below it, if there is room
+            support = self.grounder.room_under(anchor, support, positions)
         return Reference(
             phrase.text,
             False,
@@ -468,8 +532,13 @@ def _dropping(ref: Reference, ids: set[str]) -> Reference:
     )
 
 
-def _one_takes_the_noun(roles: Roles) -> Roles:
-    """'don't take the red can, take the yellow one': "one" is the noun said with it."""
+def _one_takes_the_noun(roles: Roles, before: Description | None = None) -> Roles:
+    """'don't take the red can, take the yellow one': "one" is the noun said with it; in a move
+    after another ("..., and the orange one in the right crate"), the noun of the move before."""
+    if before is not None and before.nouns and roles.object is not None:
+        d = roles.object.description
+        if _says_one(roles.object, d):
+            roles.object = dc_replace(roles.object, description=dc_replace(d, nouns=before.nouns))
     if roles.rejected is None:
         return roles
     same_role = roles.rejected_role  # the phrase "one" stands beside
@@ -477,16 +546,31 @@ def _one_takes_the_noun(roles: Roles) -> Roles:
         p, q = getattr(roles, name), getattr(roles, source)
         if p is None or q is None or not q.description.nouns:
             continue
-        d = p.description
-        if d.nouns or p.bare or d.relation or d.anything or not (d.colours or d.sizes or d.extreme):
+        if not _says_one(p, p.description):
             continue
-        setattr(roles, name, dc_replace(p, description=dc_replace(d, nouns=q.description.nouns)))
+        nouns = q.description.nouns
+        setattr(roles, name, dc_replace(p, description=dc_replace(p.description, nouns=nouns)))
     return roles
+
+
+def _says_one(p: Phrase, d: Description) -> bool:
+    """'the yellow one', 'the bigger one': a phrase with modifiers and no noun of its own."""
+    return not (d.nouns or p.bare or d.relation or d.anything) and bool(
+        d.colours or d.sizes or d.extreme
+    )
 
 
 def _only(ref: Reference, twin_id: str) -> Reference:
     """One of the things "all the cubes" means, as a reference of its own."""
     return replace(ref, candidates=(twin_id,), scores=(1.0,), ambiguous=False, deictic=False)
+
+
+def _goal_shared(moves: list[Understanding]) -> list[Understanding]:
+    """Objects said together with no goal ("the red cube and the blue cube", "pick up the cup
+    and the ball"): each later one goes where the one before is taught to go."""
+    if any(m.destination is not None or m.same or m.listed for m in moves):
+        return moves
+    return [moves[0], *(replace(m, same=True) for m in moves[1:])]
 
 
 def _same_as(u: Understanding, before: Understanding) -> Understanding:

@@ -37,6 +37,8 @@ _SIDES = {
     "centre": "middle",
     "center": "middle",
 }
+#: Nouns a side word may take: "the right side of the toolbox", "the toolbox's left half".
+_SIDE_NOUNS = frozenset({"side", "half", "part", "end", "portion", "section", "area"})
 _EXCEPT = lx.phrases("but", "except", "except for", "other than", "apart from", "but not", "save")
 _ANYTHING = frozenset("anything something whatever".split())
 _CONTAINED_PREPS = frozenset({"in", "inside", "on", "within"})
@@ -121,8 +123,11 @@ class NounPhraseReader:
             if noun and self._compound_modifier(tokens, j, noun[0]):
                 j += noun[0]  # "the coffee table": the head is "table", not "coffee"
                 continue
+            height = w in lx.EXTREMES and max(noun[1].values()) < 1.0 if noun else False
             if noun and (
-                noun[0] > 1 or not self._is_modifier(w) or not self._more_phrase(tokens, j + 1)
+                noun[0] > 1
+                or not (self._is_modifier(w) or height)  # "the top pot": "top" of "table top"
+                or not self._more_phrase(tokens, j + 1)
             ):
                 nouns, j = noun[1], j + noun[0]
                 break
@@ -157,6 +162,12 @@ class NounPhraseReader:
                 unknown_mods += 1
                 if w not in lx.INTENSIFIERS:
                     set_aside.append(w)
+            elif (
+                w in lx.GENERIC_HEADS
+                and w not in ("one", "ones")
+                and self.vocabulary.noun_at(tokens, j + 1) is not None
+            ):
+                pass  # "the toy box", "the tool tray": a kind before the scene's noun
             elif w in lx.GENERIC_HEADS:
                 generic = True
                 j += 1
@@ -245,7 +256,11 @@ class NounPhraseReader:
         if not unknown or skipped >= 2:
             return False
         k = j + 1  # the modifiers the grammar knows may follow: "the acme red cube"
-        while k < len(tokens) and self._is_modifier(tokens[k]):
+        while (
+            k < len(tokens)
+            and self._is_modifier(tokens[k])
+            and self.vocabulary.noun_at(tokens, k) is None  # "ball" is a shape and a noun
+        ):
             k += 1
         return self.vocabulary.noun_at(tokens, k) is not None
 
@@ -259,7 +274,10 @@ class NounPhraseReader:
         first = self.vocabulary.noun_at(tokens, j)
         if first is None or self.vocabulary.nouns.get(tuple(tokens[j : j + n + after[0]])):
             return False  # the two words are one name ("rubber duck")
-        return max(first[1].values()) < 1.0 or not set(first[1]) & set(after[1])
+        partial = max(first[1].values()) < 1.0
+        if partial and n == 1 and (tokens[j] in lx.EXTREMES or self._is_modifier(tokens[j])):
+            return False  # "the top pot": a height, though "table top" names the table
+        return partial or not set(first[1]) & set(after[1])
 
     def _partitive(self, tokens: Sequence[str], j: int) -> tuple[dict[str, float], int] | None:
         """'the bigger of the two sponges', 'one of the nuts': the noun said after "of"."""
@@ -357,12 +375,11 @@ class NounPhraseReader:
             if whole is not None:
                 owners &= {twin for twin, _ in whole.nouns} or owners
             part_ids = {p for twin, p in pairs if twin in owners}
-            if not owners:
-                return None
-            base = whole if whole is not None else Description()
-            nouns = tuple((twin, 1.0) for twin in sorted(owners))
-            said = min(part_ids) if len(part_ids) == 1 else None  # "the drawer": one of two
-            return self._part_phrase(tokens, i, end, _with(base, nouns=nouns, part=said))
+            if owners:  # else a part's name said of another twin: "the left side of the plate"
+                base = whole if whole is not None else Description()
+                nouns = tuple((twin, 1.0) for twin in sorted(owners))
+                said = min(part_ids) if len(part_ids) == 1 else None  # "the drawer": one of two
+                return self._part_phrase(tokens, i, end, _with(base, nouns=nouns, part=said))
         noun = self.vocabulary.noun_at(tokens, j)
         if noun is not None:  # "the desk lower drawer" (from "the desk's lower drawer")
             after = self.vocabulary.part_at(tokens, j + noun[0])
@@ -374,10 +391,21 @@ class NounPhraseReader:
                         nouns=tuple((o, 1.0) for o in sorted(owners)), part=min(part_ids)
                     )
                     return self._part_phrase(tokens, i, j + noun[0] + after[0], desc)
+            k = j + noun[0]  # "the toolbox's right side" (from "the toolbox right side")
+            side = _SIDES.get(tokens[k]) if k + 1 < len(tokens) else None
+            scene = self.vocabulary.scene
+            if (
+                side
+                and tokens[k + 1] in _SIDE_NOUNS
+                and any(scene.twin(t).is_destination for t in noun[1])
+            ):
+                desc = Description(nouns=tuple(sorted(noun[1].items())), part=side)
+                return self._part_phrase(tokens, i, k + 2, desc)
         side = _SIDES.get(tokens[j]) if j < len(tokens) and tokens[i] == "the" else None
-        if side is None or not _followed_by(tokens, j, "of") or (i and tokens[i - 1] == "to"):
+        of = j + 2 if j + 1 < len(tokens) and tokens[j + 1] in _SIDE_NOUNS else j + 1
+        if side is None or tokens[of : of + 1] != ["of"] or (i and tokens[i - 1] == "to"):
             return None  # "to the left of the bottle" is beside the bottle, not a side of it
-        whole, end = self._of_whole(tokens, j + 1)
+        whole, end = self._of_whole(tokens, of)
         scene = self.vocabulary.scene
         if whole is None or not any(scene.twin(t).is_destination for t, _ in whole.nouns):
             return None
@@ -448,13 +476,17 @@ class RoleReader:
         handover = False
         last_verb: str | None = None
         places = any(t in lx.PLACE_VERBS or t in _HANDING or t in lx.SUBJECT_VERBS for t in tokens)
-        object_end = -1
+        object_end = destination_end = -1
         i = 0
         while i < len(tokens):
             t = tokens[i]
             exception = match_at(tokens, i, _EXCEPT)
             if exception and r.object is not None and object_end == i:
                 negate, i = True, i + len(exception)  # "anything but the red cube"
+                continue
+            if exception and r.destination is not None and destination_end == i:
+                negate, i = True, i + len(exception)  # "in any tray but the left one"
+                expect = "destination"
                 continue
             if t in lx.CLAUSE_BREAKS:
                 expect, negate, i = None, False, i + 1
@@ -554,6 +586,7 @@ class RoleReader:
             phrase, i = found
             self._assign(r, phrase, expect, negate, confirming)
             object_end = i if r.object is phrase else -1
+            destination_end = i if r.destination is phrase else -1
             expect, negate = None, False
         if (
             r.person is None
@@ -589,8 +622,7 @@ class RoleReader:
         found = self.reader.read(tokens, i + len(source), relations=False)
         return found[1] if found is not None else None
 
-    @staticmethod
-    def _goals_after(tokens: Sequence[str], i: int) -> int:
+    def _goals_after(self, tokens: Sequence[str], i: int) -> int:
         """How many Destination prepositions follow ``i`` (each starting a phrase)."""
         positions = _POSITION_PHRASES
         relations = _RELATION_PHRASES
@@ -600,6 +632,8 @@ class RoleReader:
                 k += 1
                 continue
             skip = match_at(tokens, k, relations) or match_at(tokens, k, positions)
+            if skip and self.reader._more_phrase(tokens, k + len(skip)):
+                skip = None  # "to the right crate": a goal whose phrase starts with a side
             after_det = tokens[k - 1] in lx.DETERMINERS  # "the in-tray" is a name
             prep = None if skip or after_det else match_at(tokens, k, lx.DEST_PREPS)
             count += prep is not None  # "nearest to the mug", "on the left" say which, not where

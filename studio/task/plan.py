@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import viser.transforms as tf
 
+from studio.geometry import support_height
 from studio.grasp import (
     MAX_GRASP_WIDTH,
     PAD_REACH,
@@ -46,6 +47,8 @@ PERSON = "person"
 FOLLOW_TOLERANCE = 0.01
 RIM_CLEARANCE = 0.05  # object bottom above a container's rim when carried in / dropped
 SURFACE_CLEARANCE = 0.08
+#: a spot on a rack's level may sit this far above its board and still name it
+LEVEL_SLACK = 0.01
 RETREAT = 0.12
 CARRY_CLEARANCE = 0.05
 PALM_CLEARANCE = 0.015  # the palm's bottom this far above a container's rim at the lowest
@@ -173,6 +176,32 @@ def fit_grasp(cell: Cell, scene: Scene, task: PickPlace) -> tuple[PickPlace, str
     )
 
 
+def check_place(cell: Cell, scene: Scene, task: PickPlace, above: Pose) -> None:
+    """Refuse, before anything moves, a place whose way in is blocked at its start: the object
+    held above the destination would be in something ("under the bench", from above). Said
+    then, not after the object was picked and lifted."""
+    kin, world = cell.arm.kinematics, cell.world
+    obj = scene.twin(task.object)
+    rest = [(t, world.pose_of(t.id)) for t in scene.twins if t.id != task.object]
+    holding = CollisionModel.of_cell(kin, scene, rest, (obj, task.grasp.inverse()))
+    ik = kin.ik(above, cell.arm.state().joints)
+    if ik.joints is None:
+        return  # unreachable is said by the motion, in its own words
+    hits = [holding.hits(q) for q in ik.solutions]
+    if all(h is not None for h in hits):
+        hit = holding.hits(ik.joints) or next(h for h in hits if h is not None)
+        raise PlanError(
+            "unreachable",
+            f"I can't bring the {obj.name} down to the {_dest_name(scene, task)} from above "
+            f"without hitting {the(hit)}",
+        )
+
+
+def _dest_name(scene: Scene, task: PickPlace) -> str:
+    d = task.destination.twin
+    return scene.twin(d).name if scene.has(d) else str(d)
+
+
 def carry_path(
     cell: Cell, scene: Scene, task: PickPlace, obj: Twin, post: Pose, above: Pose
 ) -> tuple[Pose, ...]:
@@ -214,8 +243,13 @@ def destination_poses(
         xy = dest.point[:2] if dest.point else tpose.position[:2]
         lift = top + RIM_CLEARANCE - floor
     else:
-        floor = top
         xy = dest.point[:2] if dest.point else free_spot(cell.world, scene, target, obj)
+        if target.shelving and not dest.point:  # "on the rack": its top level's middle
+            xy = top_level_centre(target, tpose)
+        floor = top
+        if target.shelving:  # the board the spot is on (a point names its level), else the highest
+            ceiling = dest.point[2] + LEVEL_SLACK if dest.point else math.inf
+            floor = support_height(target, tpose, xy, ceiling) or top
         lift = SURFACE_CLEARANCE
     wxyz = obj_pose.wxyz
     if not _pointing_down(obj_pose.compose(task.grasp)):
@@ -280,6 +314,13 @@ def _clear_of(cell: Cell, scene: Scene, container: Twin, tcp: Pose) -> Pose:
         if ik.joints is not None and any(model.hits(s) is None for s in ik.solutions):
             return p
     return tcp
+
+
+def top_level_centre(rack: Twin, pose: Pose) -> tuple[float, float]:
+    """Where "on the rack" puts a thing: the middle of its highest board."""
+    top = max(rack.parts, key=lambda p: p.center[2] + p.size[2] / 2)
+    x, y, _ = pose.compose(Pose(top.center)).position
+    return x, y
 
 
 def handover_point(scene: Scene) -> tuple[float, float, float]:
@@ -484,6 +525,7 @@ class Execution:
                 self.task, fitted = fit_grasp(self.cell, self.scene, self.task)
                 self.note += fitted
                 wp = plan_waypoints(self.cell, self.scene, self.task)
+                check_place(self.cell, self.scene, self.task, wp.above_destination)
             t = self.task
         except PlanError as exc:
             yield Command("stop")
