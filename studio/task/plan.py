@@ -636,7 +636,7 @@ class Execution:
                 f"I can't {doing} without hitting {the(path.blocked_by)}: {path.reason}",
             )
         if not path.planned:
-            return straight
+            return straight if goal == ik.joints else replace(straight_to(goal), watch_held=held)
         self.planned.append(path)
         if held is None:
             self._way_in = path.via
@@ -729,11 +729,13 @@ def free_move_command(cell: Cell, scene: Scene, target: Pose, speed: float = 1.0
     model = CollisionModel.of_cell(cell.arm.kinematics, scene, poses)
     if model.hits(q) is not None:  # guided into contact: straight, as before planning
         return Command("move", pose=target, speed=speed)
-    path = plan_path(model, q, free_goal(model, ik.joints, ik.solutions, q))
+    goal = free_goal(model, ik.joints, ik.solutions, q)
+    path = plan_path(model, q, goal)
     if not path.ok:
         return None
     if not path.planned:
-        return Command("move", pose=target, speed=speed)
+        straight = Command("move", pose=target, speed=speed)
+        return straight if goal == ik.joints else replace(straight_to(goal), speed=speed)
     return Command("move_joints", joints=path.path[-1], via=path.via, speed=speed)
 
 
@@ -751,6 +753,13 @@ def guided_pose_hits(cell: Cell, scene: Scene, q: Joints) -> str | None:
         cell.arm.kinematics, scene, poses, attached, margin=0.0, pads_touch=True
     )
     return model.hits(q)
+
+
+def straight_to(goal: Joints) -> Command:
+    """The straight joint move to the IK solution the collision check chose. A ``move`` to the
+    pose would let the arm take its own nearest solution, which may not be the one checked
+    free (it was, on a rack's side panel)."""
+    return Command("move_joints", joints=goal)
 
 
 def free_goal(
