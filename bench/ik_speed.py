@@ -1,5 +1,6 @@
-"""IK speed and accuracy: the UR-10 IK we use (ur-analytic-ik's C++ solve, wrapped into our
-limits), our previous scalar closed form, and pybullet's numeric IK.
+"""IK speed and accuracy: the UR-10 IK we use (our numba-compiled closed form, fitted into
+the joint limits), the previous one (ur-analytic-ik's C++ solve, fitted into the limits in
+Python), our older scalar closed form, and pybullet's numeric IK.
 
 1000 seeded table-top targets, gripper pointing down. Run by hand:
 ``python bench/ik_speed.py``. The last line holds ratios measured side by side.
@@ -7,6 +8,9 @@ limits), our previous scalar closed form, and pybullet's numeric IK.
 
 from __future__ import annotations
 
+import math
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -15,10 +19,37 @@ import ur_analytic_ik
 
 from studio.pose import Pose
 from studio.sim.world import native_output_silenced
-from studio.ur10.kinematics import UR10Kinematics, fk_tool0, ik_tool0, ik_tool0_closed_form
+from studio.ur10.kinematics import (
+    LOWER,
+    UPPER,
+    UR10Kinematics,
+    fk_tool0,
+    ik_tool0,
+    ik_tool0_closed_form,
+)
 from studio.ur10.model import ARM_JOINTS, HOME_JOINTS, resolved_urdf
 
 N = 1000
+
+
+def previous_ik_tool0(m: np.ndarray, ref: tuple[float, ...]) -> list[tuple[float, ...]]:
+    """The previous ``ik_tool0``, kept here for the side-by-side figure: the library's solve,
+    then each angle fitted near ``ref`` and into the limits by a scalar Python loop."""
+    out = []
+    for raw in ur_analytic_ik.ur10.inverse_kinematics(m):
+        q = []
+        for a, r, lo, hi in zip(raw.tolist(), ref, LOWER, UPPER, strict=True):
+            while r - a > math.pi:
+                a += 2 * math.pi
+            while a - r > math.pi:
+                a -= 2 * math.pi
+            a = a - 2 * math.pi if a > hi else a + 2 * math.pi if a < lo else a
+            if not lo - 1e-9 <= a <= hi + 1e-9:
+                break
+            q.append(a)
+        else:
+            out.append(tuple(q))
+    return out
 
 
 def targets(n: int, seed: int = 0) -> list[Pose]:
@@ -37,10 +68,23 @@ def targets(n: int, seed: int = 0) -> list[Pose]:
     return out
 
 
+#: Each timing loop runs this often and the fastest counts: on a loaded 2-core machine one
+#: pass can lose a scheduler slice, and every row is measured the same way.
+REPEATS = 5
+
+
+def timed(solve, args: list) -> tuple[float, list]:
+    """Seconds per call of the fastest of :data:`REPEATS` passes, and the answers."""
+    best, out = float("inf"), []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        out = [solve(a) for a in args]
+        best = min(best, (time.perf_counter() - t0) / len(args))
+    return best, out
+
+
 def bench_ours(kin: UR10Kinematics, goals: list[Pose]) -> tuple[float, list[float]]:
-    t0 = time.perf_counter()
-    sols = [kin.ik(g, HOME_JOINTS) for g in goals]
-    dt = (time.perf_counter() - t0) / len(goals)
+    dt, sols = timed(lambda g: kin.ik(g, HOME_JOINTS), goals)
     errs = [
         kin.fk(s.joints).distance(g)[0] if s.ok else float("inf")
         for s, g in zip(sols, goals, strict=True)
@@ -51,9 +95,7 @@ def bench_ours(kin: UR10Kinematics, goals: list[Pose]) -> tuple[float, list[floa
 def bench_solver(solve, kin: UR10Kinematics, goals: list[Pose]) -> tuple[float, list[float]]:
     """One 8-solution solve per goal in the DH base frame; the error is the worst solution's."""
     mats = [kin._dh_world @ g.matrix() @ np.linalg.inv(kin._tcp) for g in goals]
-    t0 = time.perf_counter()
-    sols = [solve(m) for m in mats]
-    dt = (time.perf_counter() - t0) / len(goals)
+    dt, sols = timed(solve, mats)
     errs = [
         max((float(np.abs(fk_tool0(s)[:3, 3] - m[:3, 3]).max()) for s in ss), default=float("inf"))
         for ss, m in zip(sols, mats, strict=True)
@@ -91,17 +133,45 @@ def bench_pybullet(kin: UR10Kinematics, goals: list[Pose], **kw) -> tuple[float,
     return dt, errs
 
 
+COLD_START = """
+import time
+t0 = time.perf_counter()
+import studio.session, studio.sim
+from studio.pose import Pose
+from studio.ur10.kinematics import UR10Kinematics
+t1 = time.perf_counter()
+UR10Kinematics().ik(Pose((0.6, 0.2, 0.3), (0.0, 1.0, 0.0, 0.0)))
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def cold_start() -> tuple[float, float]:
+    """What a fresh studio process pays: importing the engine and the simulator (numba with
+    them), then the first solve (numba's start-up and loading the cached machine code)."""
+    out = subprocess.run([sys.executable, "-c", COLD_START], capture_output=True, text=True)
+    imp, first = (float(v) for v in out.stdout.split())
+    return imp, first
+
+
 def main() -> None:
     kin = UR10Kinematics()
     goals = targets(N)
+    kin.ik(goals[0])  # compiles once if the on-disk cache is stale, then every call is warm
+    ik_tool0(np.eye(4))
+    cold_start()  # the first fresh process may still write the cache
+    imp, first = cold_start()
     rows = {
         "8 solutions: ur-analytic-ik raw": bench_solver(
             ur_analytic_ik.ur10.inverse_kinematics, kin, goals
         ),
-        "8 solutions: ik_tool0 (lib+limits)": bench_solver(
+        "8 solutions: compiled+limits (now)": bench_solver(
             lambda m: ik_tool0(m, HOME_JOINTS), kin, goals
         ),
-        "8 solutions: previous closed form": bench_solver(
+        "8 solutions: lib+limits (previous)": bench_solver(
+            lambda m: previous_ik_tool0(m, HOME_JOINTS), kin, goals
+        ),
+        "8 solutions: older closed form": bench_solver(
             lambda m: ik_tool0_closed_form(m, HOME_JOINTS), kin, goals
         ),
         "analytic (ours)": bench_ours(kin, goals),
@@ -113,14 +183,15 @@ def main() -> None:
     print(f"{'IK':36s} {'us/solve':>10s} {'median err m':>14s} {'worst err m':>12s}")
     for name, (dt, errs) in rows.items():
         print(f"{name:36s} {dt * 1e6:10.1f} {np.median(errs):14.3e} {np.max(errs):12.3e}")
+    print(f"a fresh process: engine import {imp:.2f} s, then its first solve {first:.2f} s")
     ours = rows["analytic (ours)"][0]
-    new, old = (
-        rows["8 solutions: ik_tool0 (lib+limits)"][0],
-        rows["8 solutions: previous closed form"][0],
-    )
+    new = rows["8 solutions: compiled+limits (now)"][0]
+    previous = rows["8 solutions: lib+limits (previous)"][0]
+    old = rows["8 solutions: older closed form"][0]
     print(
-        f"ratios: ik_tool0/previous closed form time {new / old:.2f}, "
-        f"lib raw/previous {rows['8 solutions: ur-analytic-ik raw'][0] / old:.2f}, "
+        f"ratios: ik_tool0 {new * 1e6:.1f} us/previous (lib+limits) {previous * 1e6:.1f} us "
+        f"time {new / previous:.2f}, /lib raw {new / rows['8 solutions: ur-analytic-ik raw'][0]:.2f}, "
+        f"/older closed form {new / old:.2f}, "
         f"ours/pybullet-default time {ours / rows['pybullet default'][0]:.2f}, "
         f"ours/pybullet-tuned time {ours / rows['pybullet tuned (100 it, 1e-5)'][0]:.2f}"
     )

@@ -101,3 +101,49 @@ def test_library_ik_is_our_closed_form():
             assert np.abs(np.array(lib) - np.array(ours)).max() < 1e-6
         for sol in lib:
             assert np.abs(fk_tool0(sol)[:3, 3] - t[:3, 3]).max() < 1e-9
+
+
+def _fitted(raw: np.ndarray, ref: tuple[float, ...]) -> tuple[float, ...] | None:
+    """The fitting rule, written out: each angle's 2*pi-equivalent within pi of the reference,
+    moved a turn back inside the limits when it lies beyond; None if it cannot be."""
+    out = []
+    for a, r, lo, hi in zip(raw, ref, LOWER, UPPER, strict=True):
+        a = float(a) + 2 * np.pi * np.round((r - a) / (2 * np.pi))
+        a = a - 2 * np.pi if a > hi else a + 2 * np.pi if a < lo else a
+        if not lo - 1e-9 <= a <= hi + 1e-9:
+            return None
+        out.append(a)
+    return tuple(out)
+
+
+def test_compiled_ik_is_the_library_fitted_into_the_limits_in_its_order():
+    """The compiled closed form gives ur-analytic-ik's solutions one by one, in its order, each
+    fitted near the reference and inside the limits: breaking the fitting (or the order, or
+    dropping a solution) fails here. References range over +-2 pi, where the fitting matters."""
+    import ur_analytic_ik
+
+    from studio.ur10.kinematics import fk_tool0, ik_tool0
+
+    rng = np.random.default_rng(5)
+    fitted_away = 0
+    for q in random_configs(400, seed=21):
+        ref = tuple(rng.uniform(-2 * np.pi, 2 * np.pi, 6))
+        t = fk_tool0(q)
+        pairs = [(r, _fitted(r, ref)) for r in ur_analytic_ik.ur10.inverse_kinematics(t)]
+        expected = [f for _, f in pairs if f is not None]
+        got = ik_tool0(t, ref)
+        assert len(got) == len(expected)
+        assert np.abs(np.array(got) - np.array(expected)).max() < 1e-9
+        fitted_away += sum(int(np.sum(np.abs(np.subtract(f, r)) > 1.0)) for r, f in pairs if f)
+    assert fitted_away > 100  # the references did move angles by turns
+
+
+def test_ik_keeps_a_wound_up_joint_near_where_it_is():
+    """A base or wrist turned past pi stays wound: the solution nearest q = (5.9, ..., -5.5) is
+    itself, not its unwound twin, and each solution stays within the limits."""
+    kin = UR10Kinematics()
+    q = (5.9, -1.3, 1.6, -1.9, -1.5, -5.5)
+    res = kin.ik(kin.fk(q), q)
+    assert res.ok and np.allclose(res.joints, q, atol=1e-9)
+    shifted = kin.ik(kin.fk(q), (0.0,) * 6)
+    assert shifted.ok and abs(shifted.joints[0] - (5.9 - 2 * np.pi)) < 1e-9
