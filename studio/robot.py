@@ -69,7 +69,9 @@ class Command:
       in the gripper (else the result is ``dropped``); ``speed`` scales the joint speed limits.
     - ``move_joints``: to the joint vector ``joints`` (radians), through the joint vectors
       ``via`` first when given (a planned collision-free path: straight joint-space
-      segments between them, timed as one min-jerk motion within the speed limits).
+      segments between them, each corner rounded by ``blend`` radians along its segments
+      or, at 0, stopped at; timed by TOPP-RA within the joint speed and acceleration
+      limits, see :mod:`studio.motion.timing`). Without ``via``: min-jerk, as ``move``.
     - ``stop`` halts whatever runs.
 
     Gripper commands: ``open``; ``close`` with ``force`` newtons.
@@ -79,6 +81,7 @@ class Command:
     pose: Pose | None = None
     joints: Joints | None = None
     via: tuple[Joints, ...] = ()
+    blend: float = 0.0
     force: float | None = None
     speed: float = 1.0
     until_contact: bool = False

@@ -25,7 +25,6 @@ from studio.kinematic import KinematicRobot, kinematic_cell
 from studio.kinematic.robot import OPEN_WIDTH
 from studio.motion.trajectory import (
     CONTROL_PERIOD,
-    DEFAULT_SPEED,
     joint_waypoints,
     speed_limits,
     trajectory,
@@ -251,7 +250,7 @@ def test_motions_take_the_simulators_trajectory_time(cell):
     from studio.sim import robot as sim_robot
     from studio.sim.world import TIME_STEP
 
-    assert sim_robot.DEFAULT_SPEED == DEFAULT_SPEED  # one constant, imported
+    # both back ends follow the set-points studio.motion.commands times, at one period
     assert CONTROL_PERIOD == pytest.approx(TIME_STEP * sim_robot.CONTROL_EVERY)
     kin = cell.arm.kinematics
     for target, speed in [(tcp(cell).translated(dx=0.3, dz=-0.2), 1.0),

@@ -22,8 +22,6 @@ from studio.grasp import MAX_GRASP_WIDTH, grasp_width
 from studio.motion.commands import CommandMotions, Motion, answer
 from studio.motion.trajectory import (
     CONTROL_PERIOD,
-    speed_limits,
-    trajectory,
 )
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, ResultStatus, RobotState, cell_of
@@ -162,7 +160,7 @@ class KinematicRobot(CommandMotions):
     def _plan_from(self) -> np.ndarray:
         return self.q
 
-    def _follow(self, cmd: Command, waypoints: list[np.ndarray]) -> Motion:
+    def _follow(self, cmd: Command, setpoints: np.ndarray) -> Motion:
         """Exactly the simulator's set-points, one per control step; the last one is arrival.
 
         An ideal gripper never drops what it holds, so ``watch_held`` fails only when
@@ -171,9 +169,8 @@ class KinematicRobot(CommandMotions):
         if cmd.watch_held and self.closed and self.held != cmd.watch_held:
             msg = f"dropped the {cmd.watch_held} during the motion"
             return (yield from answer(CommandResult(cmd.id, "dropped", msg, self.held)))
-        points = trajectory(self.q.copy(), waypoints, speed_limits(cmd.speed), CONTROL_PERIOD)
         gap = self._clearance() if cmd.until_contact else 0.0
-        for i, q in enumerate(points):
+        for i, q in enumerate(setpoints):
             before, self.q = self.q, q
             if cmd.until_contact:
                 now = self._clearance()
@@ -181,7 +178,7 @@ class KinematicRobot(CommandMotions):
                     self._back_to_contact(before, q, gap, now)
                     return CommandResult(cmd.id, "contact", "stopped at contact", self.held)
                 gap = now
-            if i + 1 < len(points):
+            if i + 1 < len(setpoints):
                 yield
         return CommandResult(cmd.id, "ok", "arrived", self.held)
 

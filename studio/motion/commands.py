@@ -6,6 +6,10 @@ its :class:`studio.robot.CommandResult`, so a motion can be interrupted (stop, a
 new command, a detected drop) at any step. What a move plans (the nearest IK
 solution, a straight line, a planned path) is decided here once; how a back end
 follows a path, opens and closes is its own.
+
+Every move becomes its set-points here, one per control period: a straight move (joint
+line or TCP line) by min-jerk timing, a planned path through via points by TOPP-RA along
+its rounded corners (:mod:`studio.motion.timing`).
 """
 
 from __future__ import annotations
@@ -15,7 +19,16 @@ from collections.abc import Generator
 
 import numpy as np
 
-from studio.motion.trajectory import joint_waypoints, linear_waypoints, move_joints_path
+from studio.motion.timing import acceleration_limits, timed_path, velocity_limits
+from studio.motion.trajectory import (
+    CONTROL_PERIOD,
+    joint_waypoints,
+    linear_waypoints,
+    move_joints_path,
+    speed_fraction,
+    speed_limits,
+    trajectory,
+)
 from studio.robot import Command, CommandResult
 from studio.ur10.kinematics import UR10Kinematics
 
@@ -43,7 +56,9 @@ class CommandMotions(ABC):
         """The joints a new motion starts from (the last set-point)."""
 
     @abstractmethod
-    def _follow(self, cmd: Command, waypoints: list[np.ndarray]) -> Motion: ...
+    def _follow(self, cmd: Command, setpoints: np.ndarray) -> Motion:
+        """Send ``setpoints`` (one joint vector a row, one a control period), the last one
+        the goal, watching what ``cmd`` asks to be watched."""
 
     @abstractmethod
     def _open(self, cmd: Command) -> Motion: ...
@@ -66,13 +81,25 @@ class CommandMotions(ABC):
         if cmd.pose is None:
             return (yield from answer(CommandResult(cmd.id, "error", "move needs a pose")))
         plan = linear_waypoints if cmd.linear else joint_waypoints
-        path = plan(self.kin, self._plan_from(), cmd.pose)
+        start = self._plan_from().copy()
+        path = plan(self.kin, start, cmd.pose)
         if isinstance(path, str):
             return (yield from answer(CommandResult(cmd.id, "unreachable", path, self.held)))
-        return (yield from self._follow(cmd, path))
+        return (yield from self._follow(cmd, _min_jerk(cmd, start, path)))
 
     def _move_joints(self, cmd: Command) -> Motion:
         path = move_joints_path(cmd)
         if isinstance(path, str):
             return (yield from answer(CommandResult(cmd.id, "error", path)))
-        return (yield from self._follow(cmd, path))
+        start = self._plan_from().copy()
+        if not cmd.via:
+            return (yield from self._follow(cmd, _min_jerk(cmd, start, path)))
+        fraction = speed_fraction(cmd.speed)
+        points = np.vstack([start, *path])
+        setpoints = timed_path(points, cmd.blend, velocity_limits(fraction),
+                               acceleration_limits(fraction), CONTROL_PERIOD)  # fmt: skip
+        return (yield from self._follow(cmd, setpoints))
+
+
+def _min_jerk(cmd: Command, start: np.ndarray, waypoints: list[np.ndarray]) -> np.ndarray:
+    return trajectory(start, waypoints, speed_limits(cmd.speed), CONTROL_PERIOD)

@@ -24,9 +24,14 @@ DEFAULT_SPEED = 0.35
 CONTROL_PERIOD = 2 / 240
 
 
+def speed_fraction(speed: float = 1.0) -> float:
+    """The fraction of the joint limits a command's ``speed`` (clamped to 0.05-1) moves at."""
+    return DEFAULT_SPEED * max(0.05, min(1.0, speed))
+
+
 def speed_limits(speed: float = 1.0) -> np.ndarray:
-    """Joint speed limits (rad/s) for a command's ``speed`` fraction (clamped to 0.05-1)."""
-    return np.asarray(VELOCITY_LIMITS) * DEFAULT_SPEED * max(0.05, min(1.0, speed))
+    """Joint speed limits (rad/s) a min-jerk move with a command's ``speed`` is timed within."""
+    return np.asarray(VELOCITY_LIMITS) * speed_fraction(speed)
 
 
 def trajectory(

@@ -19,15 +19,11 @@ import pybullet as pb
 
 from studio.geometry import inside_container
 from studio.motion.commands import CommandMotions, Motion, answer
-from studio.motion.trajectory import (
-    DEFAULT_SPEED,
-    trajectory,
-)
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, ResultStatus, RobotState, cell_of
 from studio.scene import Scene
 from studio.sim.world import TIME_STEP, World
-from studio.ur10.kinematics import VELOCITY_LIMITS, UR10Kinematics
+from studio.ur10.kinematics import UR10Kinematics
 from studio.ur10.model import FINGER_MAX, HOME_JOINTS
 
 ARM_EFFORT = (330.0, 330.0, 150.0, 54.0, 54.0, 54.0)
@@ -220,12 +216,9 @@ class SimRobot(CommandMotions):
     def _plan_from(self) -> np.ndarray:
         return self._q_target
 
-    def _follow(self, cmd: Command, waypoints: list[np.ndarray]) -> Motion:
-        """Min-jerk timing through the waypoints within the joint speed limits; watch for drops/contact."""
-        speed = DEFAULT_SPEED * max(0.05, min(1.0, cmd.speed))
-        limits = np.asarray(VELOCITY_LIMITS) * speed
-        start = self._q_target.copy()
-        for q in trajectory(start, waypoints, limits, TIME_STEP * CONTROL_EVERY):
+    def _follow(self, cmd: Command, setpoints: np.ndarray) -> Motion:
+        """The set-points, one a control step; watch for drops and contact; then settle."""
+        for q in setpoints:
             self._q_target = q
             for _ in range(CONTROL_EVERY):
                 yield

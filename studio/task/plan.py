@@ -30,6 +30,7 @@ from studio.grasp import (
 )
 from studio.motion.collision import CollisionModel
 from studio.motion.planner import JointPath, plan_path, the
+from studio.motion.timing import collision_free_blend
 from studio.motion.trajectory import interpolate_poses, linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, WorldModel
@@ -590,7 +591,10 @@ class Execution:
         self.planned.append(path)
         if held is None:
             self._way_in = path.via
-        return Command("move_joints", joints=path.path[-1], via=path.via, watch_held=held)
+        blend = collision_free_blend(model, path.path)
+        return Command(
+            "move_joints", joints=path.path[-1], via=path.via, blend=blend, watch_held=held
+        )
 
     def _previewed(self, model: CollisionModel, q: Joints, goal: Joints) -> JointPath | None:
         """The next path to follow, if it starts where the arm is, ends at ``goal`` and is
@@ -684,7 +688,8 @@ def free_move_command(cell: Cell, scene: Scene, target: Pose, speed: float = 1.0
         return None
     if not path.planned:
         return Command("move", pose=target, speed=speed)
-    return Command("move_joints", joints=path.path[-1], via=path.via, speed=speed)
+    blend = collision_free_blend(model, path.path)
+    return Command("move_joints", joints=path.path[-1], via=path.via, blend=blend, speed=speed)
 
 
 def guided_pose_hits(cell: Cell, scene: Scene, q: Joints) -> str | None:

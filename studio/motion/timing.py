@@ -1,0 +1,211 @@
+"""Planned paths as motions: corners rounded where that stays collision-free, then timed
+within the UR-10's joint velocity and acceleration limits by TOPP-RA.
+
+A planned path is straight joint-space segments through via points. Stopping at every
+via point is safe but halting; a rounded corner keeps moving. Each corner is replaced by
+a quadratic Bezier blend that starts ``r`` before the via point on the segment coming in
+and ends ``r`` after it on the segment going out (tangent to both, so the path has no
+kink; it passes within ``r / 2`` of the via point). The rounded path leaves the straight
+segments the planner checked, so :func:`collision_free_blend` re-checks it with the
+collision model and shrinks ``r`` (finally to 0: stop at the via points) until it is free.
+
+TOPP-RA (``toppra``, PyPI) then finds the fastest timing along exactly that geometric
+path within per-joint velocity and acceleration bounds, from rest to rest; a corner
+left sharp splits the path into pieces, each timed from rest to rest. We chose TOPP-RA
+over Ruckig because it follows a given geometric path, and the path is what was checked
+for collisions; Ruckig's community version times each joint between states on its own
+(no intermediate waypoints offline), so it could only stop at every via point
+(``bench/path_timing.py`` measures both).
+
+A straight move with no via points keeps today's min-jerk timing
+(:func:`studio.motion.trajectory.trajectory`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import toppra
+import toppra.algorithm as toppra_algorithm
+import toppra.constraint as toppra_constraint
+
+from studio.motion.collision import SEGMENT_STEP, CollisionModel
+from studio.motion.trajectory import trajectory
+from studio.ur10.limits import JOINT_ACCELERATION_LIMITS, JOINT_SPEED_LIMITS
+
+#: The largest corner rounding tried (rad along each segment, Euclidean in joint space): a
+#: blend of 0.15 rad passes within 0.075 rad (4 deg) of the via point.
+BLEND = 0.15
+#: Tries of a smaller rounding before stopping at the via points instead.
+BLEND_TRIES = (1.0, 0.5, 0.25)
+#: The fraction of the limits TOPP-RA is given, so that the sampled set-points (checked at
+#: TOPP-RA's grid, not between) stay within the limits themselves.
+LIMIT_MARGIN = 0.95
+#: Path length between TOPP-RA grid points (rad): fine enough for the blends' curvature.
+GRID_STEP = 0.02
+_TINY = 1e-9
+
+
+class RoundedPath(toppra.interpolator.AbstractGeometricPath):
+    """Straight segments through ``points`` with corner ``i`` rounded by ``radii[i - 1]``,
+    by path length ``s``: piecewise quadratic ``q(s) = c0 + c1 (s - s0) + c2 (s - s0)^2``
+    (a line has ``c2 = 0``; a blend's ``c1`` is the incoming direction), so its first
+    derivative is continuous (unit length on the lines) and its second piecewise constant.
+    A zero radius leaves a sharp corner: :func:`pieces` splits a path there."""
+
+    def __init__(self, points: np.ndarray, radii: Sequence[float]) -> None:
+        starts: list[float] = []
+        c0: list[np.ndarray] = []
+        c1: list[np.ndarray] = []
+        c2: list[np.ndarray] = []
+        s = 0.0
+        pos = points[0]
+        for i in range(len(points) - 1):
+            seg = points[i + 1] - points[i]
+            length = float(np.linalg.norm(seg))
+            u = seg / length if length > _TINY else np.zeros_like(seg)
+            r_out = radii[i] if i < len(radii) else 0.0  # rounding of the corner at points[i + 1]
+            end = points[i + 1] - u * r_out
+            line = float(np.linalg.norm(end - pos))
+            if line > _TINY:
+                starts.append(s)
+                c0.append(pos)
+                c1.append(u)
+                c2.append(np.zeros_like(u))
+                s += line
+            pos = end
+            if r_out > _TINY:
+                nxt = points[i + 2] - points[i + 1]
+                v = nxt / float(np.linalg.norm(nxt))
+                starts.append(s)
+                c0.append(pos)
+                c1.append(u)
+                c2.append((v - u) / (4 * r_out))
+                s += 2 * r_out
+                pos = points[i + 1] + v * r_out
+        self._s0 = np.asarray(starts)
+        self._c0, self._c1, self._c2 = np.asarray(c0), np.asarray(c1), np.asarray(c2)
+        self.length = s
+        self.breaks = np.append(self._s0, s)
+
+    def __call__(self, path_positions: float | np.ndarray, order: int = 0) -> np.ndarray:
+        s = np.atleast_1d(np.asarray(path_positions, dtype=float))
+        k = np.clip(np.searchsorted(self._s0, s, side="right") - 1, 0, len(self._s0) - 1)
+        tau = (s - self._s0[k])[:, None]
+        if order == 0:
+            out = self._c0[k] + self._c1[k] * tau + self._c2[k] * tau**2
+        elif order == 1:
+            out = self._c1[k] + 2 * self._c2[k] * tau
+        else:
+            out = np.broadcast_to(2 * self._c2[k], (len(s), self.dof)).copy()
+        return out if np.ndim(path_positions) else out[0]
+
+    @property
+    def dof(self) -> int:
+        return int(self._c0.shape[1])
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([0.0, self.length])
+
+
+def corner_radii(points: np.ndarray, blend: float) -> list[float]:
+    """Each interior corner's rounding: ``blend``, at most half of either segment (so two
+    blends never overlap), 0 where the path does not turn."""
+    seg = np.diff(points, axis=0)
+    lengths = np.linalg.norm(seg, axis=1)
+    radii = []
+    for i in range(1, len(points) - 1):
+        if lengths[i - 1] < _TINY or lengths[i] < _TINY:
+            radii.append(0.0)
+            continue
+        turn = 1.0 - float(seg[i - 1] @ seg[i]) / (lengths[i - 1] * lengths[i])
+        radii.append(0.0 if turn < 1e-12 else min(blend, 0.5 * lengths[i - 1], 0.5 * lengths[i]))
+    return radii
+
+
+def pieces(points: np.ndarray, blend: float) -> list[RoundedPath]:
+    """The path from ``points[0]`` through the via points to ``points[-1]``, rounded by
+    ``blend``, split at the corners left sharp (the arm stops there)."""
+    radii = corner_radii(points, blend)
+    out, first = [], 0
+    for i, r in enumerate(radii, start=1):
+        if r <= _TINY and _turns(points, i):
+            out.append(RoundedPath(points[first : i + 1], radii[first : i - 1]))
+            first = i
+    out.append(RoundedPath(points[first:], radii[first:]))
+    return [p for p in out if p.length > _TINY]
+
+
+def _turns(points: np.ndarray, i: int) -> bool:
+    a, b = points[i] - points[i - 1], points[i + 1] - points[i]
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    return na > _TINY and nb > _TINY and float(a @ b) < na * nb * (1.0 - 1e-12)
+
+
+def dense(path: RoundedPath, step: float = SEGMENT_STEP) -> np.ndarray:
+    """Joint vectors along ``path`` at most ``step`` apart (path length), ends and every
+    element boundary included: the polyline the collision model checks."""
+    n = max(1, int(math.ceil(path.length / step)))
+    s = np.union1d(np.linspace(0.0, path.length, n + 1), path.breaks)
+    return np.asarray(path(s))
+
+
+def collision_free_blend(
+    model: CollisionModel, path: Sequence[Sequence[float]], blend: float = BLEND
+) -> float:
+    """The largest rounding of ``path``'s corners (``blend`` times one of
+    :data:`BLEND_TRIES`) whose rounded path ``model`` finds free; 0 (stop at every via point,
+    the path as planned) when none is."""
+    points = np.asarray(path, dtype=float)
+    if len(points) < 3:
+        return 0.0
+    for factor in BLEND_TRIES:
+        samples = [q for p in pieces(points, blend * factor) for q in dense(p)]
+        if model.path_free(samples):
+            return blend * factor
+    return 0.0
+
+
+def velocity_limits(fraction: float) -> np.ndarray:
+    return np.asarray(JOINT_SPEED_LIMITS) * fraction
+
+
+def acceleration_limits(fraction: float) -> np.ndarray:
+    return np.asarray(JOINT_ACCELERATION_LIMITS) * fraction
+
+
+def timed_path(
+    points: np.ndarray, blend: float, velocity: np.ndarray, acceleration: np.ndarray, dt: float
+) -> np.ndarray:
+    """Joint set-points every ``dt`` (one row each, the start left out, the end last) along
+    the rounded path through ``points``, timed by TOPP-RA within ``velocity`` and
+    ``acceleration`` (rad/s, rad/s^2 per joint), at rest at the start, the end and every
+    corner left sharp."""
+    rows = [_timed(p, velocity * LIMIT_MARGIN, acceleration * LIMIT_MARGIN, dt)
+            for p in pieces(np.asarray(points, dtype=float), blend)]  # fmt: skip
+    if not rows:
+        return np.asarray(points[-1:], dtype=float)
+    return np.vstack(rows)
+
+
+def _timed(
+    path: RoundedPath, velocity: np.ndarray, acceleration: np.ndarray, dt: float
+) -> np.ndarray:
+    n = max(2, int(math.ceil(path.length / GRID_STEP)))
+    grid = np.union1d(np.linspace(0.0, path.length, n + 1), path.breaks)
+    algo = toppra_algorithm.TOPPRA(
+        [toppra_constraint.JointVelocityConstraint(velocity),
+         toppra_constraint.JointAccelerationConstraint(acceleration)],
+        path, gridpoints=grid, parametrizer="ParametrizeConstAccel",
+    )  # fmt: skip
+    timed = algo.compute_trajectory(0.0, 0.0)
+    if timed is None:  # no timing found (not seen with positive limits): min-jerk along it
+        samples = dense(path)
+        return trajectory(samples[0], list(samples[1:]), velocity, dt)
+    steps = max(1, int(math.ceil(timed.duration / dt)))
+    # stretched by under one step so that the last set-point is the end itself
+    times = np.arange(1, steps + 1) * (timed.duration / steps)
+    return np.asarray(timed(times))
