@@ -1,0 +1,113 @@
+"""Planned moves timed by TOPP-RA along their rounded corners: within the UR-10's joint
+velocity and acceleration limits, at rest at both ends, near every via point, still free;
+a straight move keeps its min-jerk timing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from studio.kinematic import kinematic_cell
+from studio.motion.collision import CollisionModel
+from studio.motion.timing import (
+    BLEND,
+    acceleration_limits,
+    collision_free_blend,
+    timed_path,
+    velocity_limits,
+)
+from studio.motion.trajectory import CONTROL_PERIOD, speed_fraction, speed_limits, trajectory
+from studio.paths import SCENES_DIR
+from studio.robot import Cell, Command, Joints
+from studio.scene import load_scene
+from studio.task.plan import Execution, PickPlace, run_blocking
+from studio.ur10.limits import JOINT_ACCELERATION_LIMITS, JOINT_SPEED_LIMITS
+
+SHELVES = SCENES_DIR / "shelves.json"
+
+
+@pytest.fixture(scope="module")
+def planned() -> list[tuple[Joints, ...]]:
+    """The planner's own paths (with via points) for two shelves picks on the kinematic arm."""
+    scene = load_scene(SHELVES)
+    paths = []
+    for obj in ("cube", "shelf_box"):
+        cell = kinematic_cell(scene)
+        ex = Execution(cell, scene, PickPlace.with_defaults(scene, obj, "bin"))
+        assert run_blocking(cell, ex).status == "success"
+        paths += [p.path for p in ex.planned if len(p.path) > 2]
+    assert max(len(p) for p in paths) >= 4  # a path with several via points is among them
+    return paths
+
+
+def _followed(cell: Cell, cmd: Command) -> np.ndarray:
+    """The arm's joints at every control period while it runs ``cmd``, its start first."""
+    rows = [np.asarray(cell.state().joints)]
+    cid = cell.submit(cmd)
+    while cell.result(cid) is None:
+        cell.advance(CONTROL_PERIOD)
+        rows.append(np.asarray(cell.state().joints))
+    assert cell.result(cid).status == "ok"
+    return np.asarray(rows)
+
+
+def _at(cell: Cell, q: Joints) -> None:
+    _followed(cell, Command("move_joints", joints=q))
+
+
+def test_a_planned_move_keeps_the_limits_rests_at_both_ends_and_passes_its_via_points(planned):
+    scene = load_scene(SHELVES)
+    model = CollisionModel.of_cell(
+        kinematic_cell(scene).arm.kinematics, scene, [(t, t.pose) for t in scene.twins]
+    )
+    cell = kinematic_cell(scene)
+    fraction = speed_fraction(1.0)
+    v_max, a_max = velocity_limits(fraction), acceleration_limits(fraction)
+    assert np.all(v_max <= JOINT_SPEED_LIMITS) and np.all(a_max <= JOINT_ACCELERATION_LIMITS)
+    for path in planned:
+        _at(cell, path[0])
+        blend = collision_free_blend(model, path) if model.path_free(path) else BLEND
+        q = _followed(cell, Command("move_joints", joints=path[-1], via=path[1:-1], blend=blend))
+        vel = np.diff(q, axis=0) / CONTROL_PERIOD
+        acc = np.diff(q, n=2, axis=0) / CONTROL_PERIOD**2
+        assert np.all(np.abs(vel) <= v_max * (1 + 1e-6)), np.max(np.abs(vel) / v_max)
+        assert np.all(np.abs(acc) <= a_max * (1 + 1e-6)), np.max(np.abs(acc) / a_max)
+        # from rest and to rest: the first and the last step are one step of acceleration
+        assert np.all(np.abs(vel[0]) <= a_max * CONTROL_PERIOD * 1.01)
+        assert np.all(np.abs(vel[-1]) <= a_max * CONTROL_PERIOD * 1.01)
+        assert q[-1] == pytest.approx(path[-1], abs=1e-9)
+        near = blend / 2 + float(np.max(v_max)) * CONTROL_PERIOD
+        for via in path[1:-1]:
+            assert np.min(np.linalg.norm(q - np.asarray(via), axis=1)) <= near
+        if model.path_free(path):  # the empty-handed paths: what ran is free too
+            assert model.path_hits(list(q)) is None
+
+
+def test_corners_are_rounded_where_that_is_free_and_it_is_faster(planned):
+    """The shelves paths round their corners by the full blend (nothing is that close), and
+    rounding beats stopping at every via point."""
+    scene = load_scene(SHELVES)
+    model = CollisionModel.of_cell(
+        kinematic_cell(scene).arm.kinematics, scene, [(t, t.pose) for t in scene.twins]
+    )
+    v, a = velocity_limits(speed_fraction(1.0)), acceleration_limits(speed_fraction(1.0))
+    for path in planned:
+        if not model.path_free(path):
+            continue
+        assert collision_free_blend(model, path) == BLEND
+        points = np.asarray(path)
+        rounded = timed_path(points, BLEND, v, a, CONTROL_PERIOD)
+        stopping = timed_path(points, 0.0, v, a, CONTROL_PERIOD)
+        assert len(rounded) < len(stopping)
+        for via in path[1:-1]:  # stopping passes through each via point exactly
+            assert np.min(np.linalg.norm(stopping - np.asarray(via), axis=1)) < 1e-9
+
+
+def test_a_move_without_via_points_keeps_its_min_jerk_timing():
+    """A straight joint move is today's min-jerk motion, set-point for set-point."""
+    cell = kinematic_cell(load_scene(SCENES_DIR / "workbench.json"))
+    start = np.asarray(cell.state().joints)
+    goal = tuple(start + np.array([0.6, -0.3, 0.4, 0.2, -0.1, 0.5]))
+    q = _followed(cell, Command("move_joints", joints=goal, speed=0.6))
+    expected = trajectory(start, [np.asarray(goal)], speed_limits(0.6), CONTROL_PERIOD)
+    assert q[1:] == pytest.approx(expected, abs=1e-12)
