@@ -43,8 +43,11 @@ BLEND_TRIES = (1.0, 0.5, 0.25)
 #: The fraction of the limits TOPP-RA is given, so that the sampled set-points (checked at
 #: TOPP-RA's grid, not between) stay within the limits themselves.
 LIMIT_MARGIN = 0.95
-#: Path length between TOPP-RA grid points (rad): fine enough for the blends' curvature.
-GRID_STEP = 0.02
+#: TOPP-RA's grid (its cost grows with the points): along a line the bounds on the path
+#: speed and acceleration are the same everywhere, so a few points do (the timing is then a
+#: little short of optimal, never beyond the limits); a blend turns, and gets this many.
+GRID_LINE = 0.1
+GRID_BLEND_POINTS = 24
 _TINY = 1e-9
 
 
@@ -89,6 +92,7 @@ class RoundedPath(toppra.interpolator.AbstractGeometricPath):
         self._c0, self._c1, self._c2 = np.asarray(c0), np.asarray(c1), np.asarray(c2)
         self.length = s
         self.breaks = np.append(self._s0, s)
+        self._curved = [bool(np.any(c)) for c in c2]
 
     def __call__(self, path_positions: float | np.ndarray, order: int = 0) -> np.ndarray:
         s = np.atleast_1d(np.asarray(path_positions, dtype=float))
@@ -101,6 +105,19 @@ class RoundedPath(toppra.interpolator.AbstractGeometricPath):
         else:
             out = np.broadcast_to(2 * self._c2[k], (len(s), self.dof)).copy()
         return out if np.ndim(path_positions) else out[0]
+
+    def elements(self) -> list[tuple[float, float, bool]]:
+        """(start, end, curved) of each line and blend, by path length."""
+        return list(zip(self.breaks[:-1], self.breaks[1:], self._curved, strict=True))
+
+    def grid(self) -> np.ndarray:
+        """TOPP-RA's grid points: :data:`GRID_LINE` apart on the lines,
+        :data:`GRID_BLEND_POINTS` on each blend, every element boundary among them."""
+        parts = []
+        for a, b, curved in self.elements():
+            n = GRID_BLEND_POINTS if curved else max(4, int(math.ceil((b - a) / GRID_LINE)))
+            parts.append(np.linspace(a, b, n + 1))
+        return np.unique(np.concatenate(parts))
 
     @property
     def dof(self) -> int:
@@ -147,24 +164,37 @@ def _turns(points: np.ndarray, i: int) -> bool:
 
 def dense(path: RoundedPath, step: float = SEGMENT_STEP) -> np.ndarray:
     """Joint vectors along ``path`` at most ``step`` apart (path length), ends and every
-    element boundary included: the polyline the collision model checks."""
+    element boundary included."""
     n = max(1, int(math.ceil(path.length / step)))
     s = np.union1d(np.linspace(0.0, path.length, n + 1), path.breaks)
     return np.asarray(path(s))
+
+
+def blend_samples(path: RoundedPath, step: float = SEGMENT_STEP) -> list[np.ndarray]:
+    """Each rounded corner of ``path`` as joint vectors at most ``step`` apart, its ends
+    included: all that is new against the straight segments the planner checked (the rest of
+    each segment is a part of one)."""
+    out = []
+    for a, b, curved in path.elements():
+        if curved:
+            n = max(2, int(math.ceil((b - a) / step)))
+            out.append(np.asarray(path(np.linspace(a, b, n + 1))))
+    return out
 
 
 def collision_free_blend(
     model: CollisionModel, path: Sequence[Sequence[float]], blend: float = BLEND
 ) -> float:
     """The largest rounding of ``path``'s corners (``blend`` times one of
-    :data:`BLEND_TRIES`) whose rounded path ``model`` finds free; 0 (stop at every via point,
-    the path as planned) when none is."""
+    :data:`BLEND_TRIES`) whose every rounded corner ``model`` finds free (its samples, at
+    most the collision model's own segment step apart, checked in one batch); 0 (stop at every via point, the path as planned) when
+    none is. ``path`` is the planner's: its straight segments are free."""
     points = np.asarray(path, dtype=float)
     if len(points) < 3:
         return 0.0
     for factor in BLEND_TRIES:
-        samples = [q for p in pieces(points, blend * factor) for q in dense(p)]
-        if model.path_free(samples):
+        corners = [c for p in pieces(points, blend * factor) for c in blend_samples(p)]
+        if not corners or bool(np.all(model.free(np.vstack(corners)))):
             return blend * factor
     return 0.0
 
@@ -194,15 +224,14 @@ def timed_path(
 def _timed(
     path: RoundedPath, velocity: np.ndarray, acceleration: np.ndarray, dt: float
 ) -> np.ndarray:
-    n = max(2, int(math.ceil(path.length / GRID_STEP)))
-    grid = np.union1d(np.linspace(0.0, path.length, n + 1), path.breaks)
+    grid = path.grid()
     algo = toppra_algorithm.TOPPRA(
         [toppra_constraint.JointVelocityConstraint(velocity),
          toppra_constraint.JointAccelerationConstraint(acceleration)],
         path, gridpoints=grid, parametrizer="ParametrizeConstAccel",
     )  # fmt: skip
     timed = algo.compute_trajectory(0.0, 0.0)
-    if timed is None:  # no timing found (not seen with positive limits): min-jerk along it
+    if timed is None or not math.isfinite(timed.duration):  # not seen: min-jerk along it
         samples = dense(path)
         return trajectory(samples[0], list(samples[1:]), velocity, dt)
     steps = max(1, int(math.ceil(timed.duration / dt)))

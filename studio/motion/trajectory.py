@@ -56,16 +56,18 @@ def trajectory(
 
 
 def interpolate_poses(start: Pose, end: Pose, n: int) -> list[Pose]:
-    """``n`` poses from just after ``start`` to ``end``: positions linear, rotations by slerp."""
-    rel = (start.se3().rotation().inverse() @ end.se3().rotation()).log()
-    out = []
-    p0, p1 = np.asarray(start.position), np.asarray(end.position)
+    """``n`` poses from just after ``start`` to ``end``: positions linear, rotations by slerp.
+
+    One batched ``viser.transforms`` call for all of them: pose by pose, these calls were
+    a tenth of a headless pick-and-place's wall time.
+    """
     r0 = start.se3().rotation()
-    for i in range(1, n + 1):
-        a = i / n
-        rot = r0 @ tf.SO3.exp(rel * a)
-        out.append(Pose.from_se3(tf.SE3.from_rotation_and_translation(rot, p0 + (p1 - p0) * a)))
-    return out
+    rel = (r0.inverse() @ end.se3().rotation()).log()
+    a = np.arange(1, n + 1, dtype=float)[:, None] / n
+    rots = tf.SO3(np.broadcast_to(r0.wxyz, (n, 4))) @ tf.SO3.exp(rel[None, :] * a)
+    p0, p1 = np.asarray(start.position), np.asarray(end.position)
+    poses = tf.SE3.from_rotation_and_translation(rots, p0 + (p1 - p0) * a)
+    return [Pose.from_se3(tf.SE3(row)) for row in poses.wxyz_xyz]
 
 
 def linear_waypoints(

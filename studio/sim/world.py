@@ -71,6 +71,9 @@ class World:
     def _build(self) -> None:
         scene = self.scene
         self.client = BulletClient(connection_mode=pb.DIRECT)
+        # bound once: the client builds a new partial on every attribute access, and this
+        # one is called 240 times a simulated second
+        self._step_simulation = self.client.stepSimulation
         c = self.client
         c.setAdditionalSearchPath(pybullet_data.getDataPath())
         c.setGravity(0, 0, -9.81)
@@ -259,7 +262,7 @@ class World:
         self.client.restoreState(stateId=state_id)
 
     def step(self) -> None:
-        self.client.stepSimulation()
+        self._step_simulation()
         self.time += TIME_STEP
 
     def close(self) -> None:
