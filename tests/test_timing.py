@@ -4,6 +4,8 @@ a straight move keeps its min-jerk timing."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -12,16 +14,19 @@ from studio.motion.collision import CollisionModel
 from studio.motion.timing import (
     BLEND,
     acceleration_limits,
+    blend_samples,
     collision_free_blend,
+    pieces,
     timed_path,
     velocity_limits,
 )
 from studio.motion.trajectory import CONTROL_PERIOD, speed_fraction, speed_limits, trajectory
 from studio.paths import SCENES_DIR
 from studio.robot import Cell, Command, Joints
-from studio.scene import load_scene
+from studio.scene import load_scene, scene_from_dict
 from studio.task.plan import Execution, PickPlace, run_blocking
 from studio.ur10.limits import JOINT_ACCELERATION_LIMITS, JOINT_SPEED_LIMITS
+from studio.ur10.model import HOME_JOINTS
 
 SHELVES = SCENES_DIR / "shelves.json"
 
@@ -111,3 +116,30 @@ def test_a_move_without_via_points_keeps_its_min_jerk_timing():
     q = _followed(cell, Command("move_joints", joints=goal, speed=0.6))
     expected = trajectory(start, [np.asarray(goal)], speed_limits(0.6), CONTROL_PERIOD)
     assert q[1:] == pytest.approx(expected, abs=1e-12)
+
+
+def test_a_rounding_that_would_touch_something_is_made_smaller_and_then_still_free():
+    """A peg inside the corner of a base-then-elbow path: the straight path misses it, the
+    0.8 and 0.4 rad roundings cut into it, so 0.2 is chosen, and the arm running the move
+    with that rounding touches nothing; stopped at the via point it passes through it."""
+    data = json.loads((SCENES_DIR / "workbench.json").read_text())
+    peg = {"id": "peg", "name": "peg", "shape": "box", "size": [0.06, 0.06, 0.06],
+           "position": [0.633, 0.103, 0.628], "static": True, "graspable": False}  # fmt: skip
+    scene = scene_from_dict({**data, "twins": [*data["twins"], peg]})
+    cell = kinematic_cell(scene)
+    model = CollisionModel.of_cell(cell.arm.kinematics, scene, [(t, t.pose) for t in scene.twins])
+    via = tuple(HOME_JOINTS)
+    start, goal = (via[0] - 1.7, *via[1:]), (*via[:2], via[2] - 1.7, *via[3:])
+    path = (start, via, goal)
+    assert model.path_free(path)
+    chosen = collision_free_blend(model, path, blend=0.8)
+    assert chosen == pytest.approx(0.2)
+    for blend, free in ((0.8, False), (0.4, False), (chosen, True)):
+        corners = [c for p in pieces(np.asarray(path), blend) for c in blend_samples(p)]
+        assert bool(np.all(model.free(np.vstack(corners)))) is free
+    _at(cell, start)
+    q = _followed(cell, Command("move_joints", joints=goal, via=(via,), blend=chosen))
+    assert model.path_hits(list(q)) is None
+    _at(cell, start)
+    q = _followed(cell, Command("move_joints", joints=goal, via=(via,), blend=0.0))
+    assert np.min(np.linalg.norm(q - np.asarray(via), axis=1)) < 1e-9
