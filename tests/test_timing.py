@@ -143,3 +143,16 @@ def test_a_rounding_that_would_touch_something_is_made_smaller_and_then_still_fr
     _at(cell, start)
     q = _followed(cell, Command("move_joints", joints=goal, via=(via,), blend=0.0))
     assert np.min(np.linalg.norm(q - np.asarray(via), axis=1)) < 1e-9
+
+
+def test_the_rounding_goes_over_the_wire_and_bad_values_are_refused():
+    """teachin-mqtt/1 carries a planned move's ``blend`` (schema-checked); one outside 0-1 rad
+    is refused before it reaches an arm."""
+    from studio.remote.protocol import PayloadError, command_body, command_from, decode, encode
+
+    cmd = Command("move_joints", joints=(0.1,) * 6, via=((0.2,) * 6,), blend=0.15)
+    back = command_from(decode("command", encode(command_body(cmd, "w1", "studio"), seq=1)))
+    assert back.blend == 0.15 and back.via == cmd.via
+    bad = command_body(Command("move_joints", joints=(0.1,) * 6, blend=-0.5), "w2", "studio")
+    with pytest.raises(PayloadError):
+        decode("command", encode(bad, seq=2))
