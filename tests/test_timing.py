@@ -56,6 +56,16 @@ def _followed(cell: Cell, cmd: Command) -> np.ndarray:
     return np.asarray(rows)
 
 
+def _fine(path: tuple[Joints, ...], step: float = 0.005) -> np.ndarray:
+    """The planned polyline itself at about the density the arm runs it (the planner checks it
+    every 0.03 rad: a graze between its checks is the planner's, not the rounding's)."""
+    out = []
+    for a, b in zip(np.asarray(path[:-1]), np.asarray(path[1:]), strict=True):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        out += [a + (b - a) * i / n for i in range(n + 1)]
+    return np.asarray(out)
+
+
 def _at(cell: Cell, q: Joints) -> None:
     _followed(cell, Command("move_joints", joints=q))
 
@@ -84,8 +94,8 @@ def test_a_planned_move_keeps_the_limits_rests_at_both_ends_and_passes_its_via_p
         near = blend / 2 + float(np.max(v_max)) * CONTROL_PERIOD
         for via in path[1:-1]:
             assert np.min(np.linalg.norm(q - np.asarray(via), axis=1)) <= near
-        if model.path_free(path):  # the empty-handed paths: what ran is free too
-            assert model.path_hits(list(q)) is None
+        if bool(np.all(model.free(_fine(path)))):  # the rounding added no contact
+            assert bool(np.all(model.free(q)))
 
 
 def test_corners_are_rounded_where_that_is_free_and_it_is_faster(planned):
@@ -139,7 +149,7 @@ def test_a_rounding_that_would_touch_something_is_made_smaller_and_then_still_fr
         assert bool(np.all(model.free(np.vstack(corners)))) is free
     _at(cell, start)
     q = _followed(cell, Command("move_joints", joints=goal, via=(via,), blend=chosen))
-    assert model.path_hits(list(q)) is None
+    assert bool(np.all(model.free(_fine(path)))) and bool(np.all(model.free(q)))
     _at(cell, start)
     q = _followed(cell, Command("move_joints", joints=goal, via=(via,), blend=0.0))
     assert np.min(np.linalg.norm(q - np.asarray(via), axis=1)) < 1e-9

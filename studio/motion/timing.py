@@ -40,6 +40,9 @@ from studio.ur10.limits import JOINT_ACCELERATION_LIMITS, JOINT_SPEED_LIMITS
 BLEND = 0.15
 #: Tries of a smaller rounding before stopping at the via points instead.
 BLEND_TRIES = (1.0, 0.5, 0.25)
+#: Path length between the checked samples of a rounded corner (rad): about what the arm
+#: moves in one control period, so no set-point it runs falls between two checks.
+BLEND_CHECK_STEP = 0.005
 #: The fraction of the limits TOPP-RA is given, so that the sampled set-points (checked at
 #: TOPP-RA's grid, not between) stay within the limits themselves.
 LIMIT_MARGIN = 0.95
@@ -170,7 +173,7 @@ def dense(path: RoundedPath, step: float = SEGMENT_STEP) -> np.ndarray:
     return np.asarray(path(s))
 
 
-def blend_samples(path: RoundedPath, step: float = SEGMENT_STEP) -> list[np.ndarray]:
+def blend_samples(path: RoundedPath, step: float = BLEND_CHECK_STEP) -> list[np.ndarray]:
     """Each rounded corner of ``path`` as joint vectors at most ``step`` apart, its ends
     included: all that is new against the straight segments the planner checked (the rest of
     each segment is a part of one)."""
@@ -186,8 +189,8 @@ def collision_free_blend(
     model: CollisionModel, path: Sequence[Sequence[float]], blend: float = BLEND
 ) -> float:
     """The largest rounding of ``path``'s corners (``blend`` times one of
-    :data:`BLEND_TRIES`) whose every rounded corner ``model`` finds free (its samples, at
-    most the collision model's own segment step apart, checked in one batch); 0 (stop at every via point, the path as planned) when
+    :data:`BLEND_TRIES`) whose every rounded corner ``model`` finds free (its samples,
+    :data:`BLEND_CHECK_STEP` apart, checked in one batch); 0 (stop at every via point, the path as planned) when
     none is. ``path`` is the planner's: its straight segments are free."""
     points = np.asarray(path, dtype=float)
     if len(points) < 3:
