@@ -203,11 +203,17 @@ def collision_free_blend(
 
 
 def velocity_limits(fraction: float) -> np.ndarray:
+    """The joint speed limits a move at ``fraction`` of full speed keeps (rad/s)."""
     return np.asarray(JOINT_SPEED_LIMITS) * fraction
 
 
 def acceleration_limits(fraction: float) -> np.ndarray:
-    return np.asarray(JOINT_ACCELERATION_LIMITS) * fraction
+    """The joint acceleration limits at ``fraction`` of full speed (rad/s^2): a slower move is
+    the full-speed one stretched in time, so its accelerations scale with the square (at the
+    default 0.35, 0.61 rad/s^2: about the peak of today's min-jerk moves of a radian or two.
+    Scaled linearly, 1.75 rad/s^2, the shelves bottle's carry found no path round the post
+    within the planner's time in one test order, where the slower stops of min-jerk did)."""
+    return np.asarray(JOINT_ACCELERATION_LIMITS) * fraction**2
 
 
 def timed_path(
