@@ -147,3 +147,17 @@ def test_ik_keeps_a_wound_up_joint_near_where_it_is():
     assert res.ok and np.allclose(res.joints, q, atol=1e-9)
     shifted = kin.ik(kin.fk(q), (0.0,) * 6)
     assert shifted.ok and abs(shifted.joints[0] - (5.9 - 2 * np.pi)) < 1e-9
+
+
+def test_half_a_turn_either_way_takes_the_unwound_angle():
+    """From a gripper-down reference, a gripper-down goal turned by exactly pi in wrist 2 is as
+    near one way as the other: the unwound angle (nearer zero) is the one given, whichever
+    representation the solve produced (3 pi / 2 from pi / 2 could not be left without a
+    wrist flip the planner found no way for)."""
+    kin = UR10Kinematics()
+    q = (0.3, -1.4, 1.7, -1.9, -np.pi / 2, 0.4)
+    ref = (0.3, -1.4, 1.7, -1.9, np.pi / 2, 0.4)
+    res = kin.ik(kin.fk(q), ref)
+    assert res.ok
+    for sol in res.solutions:
+        assert all(abs(a) <= np.pi + 1e-9 or abs(a - r) < np.pi - 1e-9 for a, r in zip(sol, ref))

@@ -138,11 +138,19 @@ def ik_tool0(
 
 @njit(cache=True)
 def _fit(a: float, ref: float, lo: float, hi: float) -> float:
-    """``a``'s 2*pi-equivalent nearest ``ref``, shifted into [lo, hi] if it lies beyond."""
+    """``a``'s 2*pi-equivalent nearest ``ref``, shifted into [lo, hi] if it lies beyond.
+
+    Half a turn either way is a tie (a gripper-down pose from a gripper-down reference): the
+    unwound one, nearer zero, wins, whatever representation the solve gave, so that a move
+    never winds the wrist a full half turn where the other way is as near."""
     while ref - a > math.pi:
         a += _TWO_PI
     while a - ref > math.pi:
         a -= _TWO_PI
+    if abs(abs(a - ref) - math.pi) < 1e-9:
+        other = a - _TWO_PI if a > ref else a + _TWO_PI
+        if abs(other) < abs(a):
+            a = other
     if a > hi:
         a -= _TWO_PI
     elif a < lo:
