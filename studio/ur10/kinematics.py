@@ -6,14 +6,15 @@ exact for this model: all 8 solutions, the one nearest the current joints,
 joint limits respected.
 
 The 8-solution solve, the fitting into the joint limits and the choice of the nearest
-solution are one numba-compiled closed form (:func:`_solutions_world`, ~5 us from Python;
+solution are one numba-compiled closed form (:func:`studio.ur10.ik_kernel.solutions_world`, ~5 us from Python;
 ``ur-analytic-ik``'s C++ call alone took 20-30 us, most of it crossing into Python, and
 our wrapper round it as much again). It returns exactly the library's solutions, in its
 order (``tests/test_kinematics.py`` checks). Our previous scalar closed form
 (:func:`ik_tool0_closed_form`) stays for the wrist singularity, where it keeps the current
 wrist turn (the library fixed theta6 = 0), and as the reference ``bench/ik_speed.py``
-compares against. The compiled code is cached on disk (``cache=True``): a process pays
-numba's start-up (~0.3 s import, ~0.5 s first call) once, not a compilation.
+compares against. The compiled code is cached on disk (``cache=True``) and loaded at the
+first solve, not on import: a process that solves pays numba's start-up (~0.5 s import,
+~0.5 s first call) once, and a command that never solves (``studio parse``) does not.
 
 Frames: ``base_link`` is the URDF root placed at the scene's robot pose; the DH
 ``base`` frame is ``base_link`` turned 180 deg about z; the TCP is ``tool0`` moved
@@ -27,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import viser.transforms as tf
-from numba import njit
 
 from studio.pose import Pose, quat4, vec3
 from studio.ur10.model import TCP_OFFSET
@@ -130,108 +130,12 @@ def ik_tool0(
     """All (up to 8) joint solutions putting ``tool0`` at ``t`` (DH base frame), wrapped near ``q_ref``."""
     T = _to_affine(t) if isinstance(t, np.ndarray) else t
     ref = tuple(map(float, q_ref))
-    out, n, _ = _solutions_dh(T, ref)
+    from studio.ur10.ik_kernel import solutions_dh
+
+    out, n, _ = solutions_dh(T, ref)
     if n < 0:
         return ik_tool0_closed_form(T, ref)
     return list(map(tuple, out[:n].tolist()))
-
-
-@njit(cache=True)
-def _fit(a: float, ref: float, lo: float, hi: float) -> float:
-    """``a``'s 2*pi-equivalent nearest ``ref``, shifted into [lo, hi] if it lies beyond.
-
-    Half a turn either way is a tie (a gripper-down pose from a gripper-down reference): the
-    unwound one, nearer zero, wins, whatever representation the solve gave, so that a move
-    never winds the wrist a full half turn where the other way is as near."""
-    while ref - a > math.pi:
-        a += _TWO_PI
-    while a - ref > math.pi:
-        a -= _TWO_PI
-    if abs(abs(a - ref) - math.pi) < 1e-9:
-        other = a - _TWO_PI if a > ref else a + _TWO_PI
-        if abs(other) < abs(a):
-            a = other
-    if a > hi:
-        a -= _TWO_PI
-    elif a < lo:
-        a += _TWO_PI
-    return a
-
-
-@njit(cache=True)
-def _solutions_dh(T: Affine, ref: tuple[float, ...]) -> tuple[np.ndarray, int, int]:
-    """The closed form, compiled: (solutions as rows of an 8x6 array, how many, the index of
-    the one nearest ``ref`` by :func:`travel_time`); the count is -1 at the wrist singularity.
-
-    Rows come in the library's order (shoulder left/right, wrist up/down, elbow up/down);
-    each angle is fitted into the limits, a solution that does not fit is left out.
-    theta2..4 follow from the planar 3-link chain left once theta1, theta5, theta6 are known
-    (``inv(A1) T inv(A6) inv(A5)``, written out), so no matrix products are needed.
-    """
-    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = T
-    out = np.empty((8, 6))
-    n, best, best_time = 0, -1, math.inf
-    p5x, p5y = px - D6 * r02, py - D6 * r12
-    rho = math.hypot(p5x, p5y)
-    if rho < D4 + _EPS:
-        return out, 0, -1
-    base_angle = math.atan2(p5y, p5x) + math.pi / 2
-    spread = math.acos(D4 / rho)
-    q = np.empty(6)
-    for k1 in range(2):
-        th1 = base_angle + spread if k1 == 0 else base_angle - spread
-        s1, c1 = math.sin(th1), math.cos(th1)
-        c5 = (px * s1 - py * c1 - D4) / D6
-        if abs(c5) > 1.0 + 1e-9:
-            continue
-        c5 = max(-1.0, min(1.0, c5))
-        x0, x1, x2 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
-        hx, hy = c1 * px + s1 * py - D6 * x2, pz - D1 - D6 * r22
-        for k5 in range(2):
-            th5 = math.acos(c5) if k5 == 0 else -math.acos(c5)
-            s5 = math.sin(th5)
-            if abs(s5) < _SINGULAR:
-                return out, -1, -1
-            th6 = math.atan2((-r01 * s1 + r11 * c1) / s5, (r00 * s1 - r10 * c1) / s5)
-            s6, c6 = math.sin(th6), math.cos(th6)
-            x, y = hx + D5 * (s6 * x0 + c6 * x1), hy + D5 * (s6 * r20 + c6 * r21)
-            c3 = (x * x + y * y - A2 * A2 - A3 * A3) / (2 * A2 * A3)
-            if abs(c3) > 1.0 + 1e-9:
-                continue
-            c3 = max(-1.0, min(1.0, c3))
-            th234 = math.atan2(
-                c5 * (c6 * r20 - s6 * r21) - s5 * r22, c5 * (c6 * x0 - s6 * x1) - s5 * x2
-            )
-            for k3 in range(2):
-                th3 = math.acos(c3) if k3 == 0 else -math.acos(c3)
-                th2 = math.atan2(y, x) - math.atan2(A3 * math.sin(th3), A2 + A3 * math.cos(th3))
-                q[0], q[1], q[2], q[3], q[4], q[5] = th1, th2, th3, th234 - th2 - th3, th5, th6
-                slowest = 0.0
-                for j in range(6):
-                    a = _fit(q[j], ref[j], LOWER[j], UPPER[j])
-                    if a < LOWER[j] - 1e-9 or a > UPPER[j] + 1e-9:
-                        break
-                    out[n, j] = a
-                    slowest = max(slowest, abs(a - ref[j]) / VELOCITY_LIMITS[j])
-                else:
-                    if slowest < best_time:
-                        best, best_time = n, slowest
-                    n += 1
-    return out, n, best
-
-
-@njit(cache=True)
-def _solutions_world(
-    dh_world: Affine, tcp: float, position: tuple[float, ...], wxyz: tuple[float, ...],
-    ref: tuple[float, ...],
-) -> tuple[np.ndarray, int, int, float]:  # fmt: skip
-    """:func:`_solutions_dh` of a world TCP pose, plus the wrist centre's distance from the
-    shoulder (for the message when nothing reaches): the pose's matrix, the base and the
-    TCP offset composed in the compiled code too, where they cost nothing."""
-    t = _mul_compiled(_mul_compiled(dh_world, _pose_affine_compiled(position, wxyz)), (
-        1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -tcp))  # fmt: skip
-    out, n, best = _solutions_dh(t, ref)
-    return out, n, best, math.sqrt(t[3] ** 2 + t[7] ** 2 + (t[11] - D1) ** 2)
 
 
 def ik_tool0_closed_form(
@@ -343,9 +247,9 @@ class UR10Kinematics:
         """The solution nearest ``q_ref`` (max joint move weighted by speed), or why none exists."""
         ref = tuple(map(float, q_ref))
         position, wxyz = tuple(map(float, target.position)), tuple(map(float, target.wxyz))
-        out, n, best, dist = _solutions_world(
-            self._dh_world_a, self.tcp_offset, position, wxyz, ref
-        )
+        from studio.ur10.ik_kernel import solutions_world  # numba: loaded at the first solve
+
+        out, n, best, dist = solutions_world(self._dh_world_a, self.tcp_offset, position, wxyz, ref)
         if n < 0:  # the wrist singularity: our closed form keeps the current wrist turn
             t = _mul(_mul(self._dh_world_a, _pose_affine(position, wxyz)), self._tcp_inv_a)
             sols = ik_tool0_closed_form(t, ref)
@@ -360,7 +264,7 @@ class UR10Kinematics:
 
 
 def _pose_affine(position: tuple[float, ...], wxyz: tuple[float, ...]) -> Affine:
-    """Quaternion to rotation matrix in scalars (compiled too, in :func:`_solutions_world`).
+    """Quaternion to rotation matrix in scalars (compiled too, in :func:`studio.ur10.ik_kernel.solutions_world`).
 
     Deliberately not ``viser.transforms``: its SE3 round trip costs ~25 us, more than the
     whole IK budget; everywhere off this hot path we use viser.
@@ -372,10 +276,6 @@ def _pose_affine(position: tuple[float, ...], wxyz: tuple[float, ...]) -> Affine
         2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), py,
         2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), pz,
     )  # fmt: skip
-
-
-_mul_compiled = njit(cache=True)(_mul)
-_pose_affine_compiled = njit(cache=True)(_pose_affine)
 
 
 def travel_time(q: tuple[float, ...], q_ref: tuple[float, ...]) -> float:
