@@ -217,6 +217,8 @@ def _low_shelf(headroom: float, depth: float) -> dict:
             {"id": "right", **side, "position": [0.65, 0.52, under / 2]},
             {"id": "bin", "name": "bin", "shape": "box", "size": [0.3, 0.22, 0.12],
              "position": [0.42, -0.62, 0.06], "container": True, "static": True},
+            {"id": "tray", "name": "tray", "shape": "box", "size": [0.32, 0.26, 0.03],
+             "position": [0.2, -0.5, 0.015], "container": True, "static": True},
             {"id": "bench", "name": "bench", "shape": "box", "size": [1.6, 1.8, 0.04],
              "position": [0.6, 0.0, -0.02], "surface": True, "static": True},
         ],
@@ -225,8 +227,11 @@ def _low_shelf(headroom: float, depth: float) -> dict:
 
 def test_a_can_with_4_cm_over_it_comes_out_from_under_the_shelf_on_pybullet():
     """The headroom the fitting reaches, in physics: a can 8 cm under a board with 4 cm over
-    it is taken out and put in the bin, and nothing of the robot or the can touches the shelf
-    or its sides on the way (read from pybullet's contacts every step)."""
+    it is taken out and put in the tray, and nothing of the robot or the can touches the shelf
+    or its sides on the way (read from pybullet's contacts every step). The tray, not the bin:
+    held from the side, an object is let go with its bottom at a deep container's rim (the
+    wrist must clear the walls), and a can let go there may catch the rim and stay leaning
+    (a known limit, docs/motion.md)."""
     from studio.scene import scene_from_dict
     from studio.sim.robot import SimRobot
 
@@ -236,7 +241,7 @@ def test_a_can_with_4_cm_over_it_comes_out_from_under_the_shelf_on_pybullet():
     shelf = {w.bodies[t].body: t for t in ("shelf", "left", "right")}
     touched: set[str] = set()
     try:
-        ex = Execution(robot.cell, scene, PickPlace.with_defaults(scene, "can", "bin"))
+        ex = Execution(robot.cell, scene, PickPlace.with_defaults(scene, "can", "tray"))
         ex.start()
         t = 0.0
         while (out := ex.poll()) is None and t < 60:
