@@ -250,3 +250,20 @@ def test_an_unreachable_controller_is_one_error_line(argv):
         f"studio {argv[0]}: error: cannot connect to the UR-10 at 127.0.0.1"
     )
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_a_planned_path_goes_as_one_movej_through_its_via_points():
+    """The cube behind the partition: the planner's path reaches ur-rtde as one asynchronous
+    ``moveJ(path)`` through every via point, blend 0 (the arm stops at each, on exactly the
+    checked polyline), never cut straight to its goal."""
+    ctl = StandInController(load_scene(ROOT / "scenes" / "shelves.json"))
+    cell = rtde_robot(ctl).cell
+    ex = Execution(cell, ctl.scene, PickPlace.with_defaults(ctl.scene, "cube", "bin"))
+    assert run_blocking(cell, ex).status == "success"
+    planned = [p for p in ex.planned if p.via]
+    paths = [c.args[0] for c in ctl.named("moveJ") if isinstance(c.args[0][0], list)]
+    assert planned and len(paths) >= len(planned)
+    for plan in planned:
+        sent = next(p for p in paths if len(p) == len(plan.path) - 1)
+        assert [tuple(e[:6]) for e in sent] == [*plan.via, plan.path[-1]]
+        assert all(e[8] == 0.0 and e[6] <= 2.16 * 0.25 + 1e-9 for e in sent)

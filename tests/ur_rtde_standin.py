@@ -81,10 +81,22 @@ class StandInRTDEControl:
     def __init__(self, ctl: StandInController) -> None:
         self.ctl = ctl
 
-    def moveJ(self, q: list[float], speed: float, acceleration: float, asynchronous: bool) -> bool:
-        self.ctl.record("control", "moveJ", q, speed, acceleration, asynchronous)
+    def moveJ(self, q, *args) -> bool:  # noqa: ANN001 (ur-rtde's two overloads)
+        """``moveJ(q, speed, acceleration, async)``, or ``moveJ(path, async)`` with each entry
+        six joints, speed, acceleration and blend, as ur-rtde takes them."""
+        self.ctl.record("control", "moveJ", q, *args)
         if self.ctl.protective_stop:
             return False
+        if q and isinstance(q[0], list):  # a path: through every point, stopping at each
+            assert all(len(e) == 9 for e in q), "a moveJ path entry is 6 joints, v, a, blend"
+            points = [tuple(e[:6]) for e in q]
+            speed = q[0][6]
+            self.ctl.arm.submit(
+                Command("move_joints", joints=points[-1], via=tuple(points[:-1]),
+                        speed=speed / (MOVEJ_SPEED * 0.25))
+            )  # fmt: skip
+            return True
+        speed = args[0]
         self.ctl.arm.submit(
             Command("move_joints", joints=tuple(q), speed=speed / (MOVEJ_SPEED * 0.25))
         )

@@ -32,7 +32,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Literal, Protocol, TypeVar
+from typing import Literal, Protocol, TypeVar, overload
 
 import numpy as np
 
@@ -79,9 +79,15 @@ _T = TypeVar("_T")
 class RtdeControl(Protocol):
     """What the studio uses of ``rtde_control.RTDEControlInterface``."""
 
+    @overload
     def moveJ(
         self, q: list[float], speed: float, acceleration: float, asynchronous: bool
     ) -> bool: ...
+    @overload
+    def moveJ(self, q: list[list[float]], asynchronous: bool) -> bool:
+        """A path: each entry six joints, then speed, acceleration and blend radius (m)."""
+        ...
+
     def moveL(
         self, pose: list[float], speed: float, acceleration: float, asynchronous: bool
     ) -> bool: ...
@@ -283,7 +289,10 @@ class RtdeRobot:
         if cmd.kind == "move_joints":
             if cmd.joints is None or len(cmd.joints) != 6:
                 return self._answer(cmd, "error", "move_joints needs six joint angles")
-            return self._send_joints(cmd, tuple(float(v) for v in cmd.joints))
+            goal = tuple(float(v) for v in cmd.joints)
+            if cmd.via:
+                return self._send_path(cmd, (*cmd.via, goal))
+            return self._send_joints(cmd, goal)
         if cmd.pose is None:
             return self._answer(cmd, "error", "move needs a pose")
         pose = cmd.pose.translated(dz=CONTACT_MARGIN) if cmd.until_contact else cmd.pose
@@ -311,6 +320,20 @@ class RtdeRobot:
         v = MOVEJ_SPEED * self.options.speed * cmd.speed
         a = MOVEJ_ACCELERATION * self.options.speed
         return self._start(cmd, "J", q, lambda: self.rtde.control.moveJ(list(q), v, a, True))
+
+    def _send_path(self, cmd: Command, path: tuple[Joints, ...]) -> str:
+        """A planned path as one asynchronous ``moveJ`` through its via points, every point
+        checked by the controller first. Blend 0: moveJ is linear in joint space between
+        points, so the arm stops at each and runs exactly the polyline the planner checked
+        (ur-rtde's blend is a tool-space radius, not the joint-space rounding the simulator
+        uses)."""
+        for q in path:
+            if not self._controller_accepts(q, list(self.kin.to_base_values(self.kin.fk(q)))):
+                return self._rejected(cmd, self.kin.fk(q))
+        v = MOVEJ_SPEED * self.options.speed * cmd.speed
+        a = MOVEJ_ACCELERATION * self.options.speed
+        entries = [[*map(float, q), v, a, 0.0] for q in path]
+        return self._start(cmd, "J", path[-1], lambda: self.rtde.control.moveJ(entries, True))
 
     def _controller_accepts(self, q: Joints, pose_values: list[float]) -> bool:
         c = self.rtde.control
