@@ -332,6 +332,35 @@ def _sphere_centers(sph: Spheres, frames: np.ndarray) -> np.ndarray:
     return (f[..., :3] * sph.centers[None, :, None, :]).sum(axis=-1) + f[..., 3]
 
 
+@lru_cache(maxsize=32)
+def _sphere_groups(
+    centers_b: bytes, links_b: bytes, radii_b: bytes
+) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray, np.ndarray]:
+    """Groups of at most about six neighbouring spheres of one link (runs along the link's main
+    axis), with each group's bounding ball: (members, ball centres, ball radii, links)."""
+    centers = np.frombuffer(centers_b).reshape(-1, 3)
+    links = np.frombuffer(links_b, dtype=np.int64)
+    radii = np.frombuffer(radii_b)
+    members: list[np.ndarray] = []
+    for link in np.unique(links):
+        idx = np.flatnonzero(links == link)
+        k = max(1, int(math.ceil(len(idx) / 6)))
+        if k == 1:
+            members.append(idx)
+            continue
+        pts = centers[idx]
+        _, _, vt = np.linalg.svd(pts - pts.mean(axis=0), full_matrices=False)
+        order = idx[np.argsort((pts - pts.mean(axis=0)) @ vt[0])]
+        members += list(np.array_split(order, k))
+    g_centers = np.array([centers[m].mean(axis=0) for m in members])
+    g_radii = np.array(
+        [float((np.linalg.norm(centers[m] - c, axis=1) + radii[m]).max())
+         for m, c in zip(members, g_centers, strict=True)]
+    )  # fmt: skip
+    g_links = np.array([int(links[m[0]]) for m in members])
+    return tuple(members), g_centers, g_radii, g_links
+
+
 class CollisionModel:
     """Whether arm configurations are free of the cell's obstacles and of the arm itself."""
 
@@ -408,31 +437,17 @@ class CollisionModel:
 
     def _init_groups(self, links: np.ndarray, radii: np.ndarray, allow: np.ndarray) -> None:
         """A broad phase: groups of nearby spheres of one link, each inside one bounding ball;
-        a box is checked sphere by sphere only against the groups whose ball comes near it."""
-        sph = self.spheres
-        centers = sph.centers[self._moving]
-        members: list[np.ndarray] = []
-        for link in np.unique(links):
-            idx = np.flatnonzero(links == link)
-            k = max(1, int(math.ceil(len(idx) / 6)))
-            if k == 1:
-                members.append(idx)
-                continue
-            # split along the link's main axis into k runs of neighbours
-            pts = centers[idx]
-            _, _, vt = np.linalg.svd(pts - pts.mean(axis=0), full_matrices=False)
-            order = idx[np.argsort((pts - pts.mean(axis=0)) @ vt[0])]
-            members += list(np.array_split(order, k))
-        g_centers, g_radii, g_links, g_offset = [], [], [], []
-        for m in members:
-            c = centers[m].mean(axis=0)
-            g_centers.append(c)
-            g_radii.append(float((np.linalg.norm(centers[m] - c, axis=1) + radii[m]).max()))
-            g_links.append(int(links[m[0]]))
-            g_offset.append(g_radii[-1] + allow[m].max(axis=0))
-        self._groups = Spheres(np.array(g_centers), np.array(g_radii), np.array(g_links))
-        self._group_members = members
-        self._group_offset = np.array(g_offset)  # (G, B)
+        a box is checked sphere by sphere only against the groups whose ball comes near it.
+        The partition depends on the arm's spheres only, so it is made once per sphere set
+        (every Confirm hover builds a model: it cost 1.6 ms of each)."""
+        centers = np.ascontiguousarray(self.spheres.centers[self._moving])
+        members, g_centers, g_radii, g_links = _sphere_groups(
+            centers.tobytes(), links.astype(np.int64).tobytes(), radii.tobytes()
+        )
+        self._groups = Spheres(g_centers, g_radii, g_links)
+        self._group_members = list(members)
+        offset = [g_radii[i] + allow[m].max(axis=0) for i, m in enumerate(members)]
+        self._group_offset = np.array(offset).reshape(len(members), -1)  # (G, B)
 
     def _compiled(self) -> KernelData:
         """The arrays the compiled check reads (see :mod:`studio.motion.collision_kernel`),
