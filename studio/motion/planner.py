@@ -120,12 +120,13 @@ def plan_path(
     t0 = time.perf_counter()
     a, b = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     q0, q1 = _joints(a), _joints(b)
-    if (hit := model.hits(b)) is not None:
+    # the compiled check first (~2 us); the numpy one, which names the obstacle, only then
+    if not model.state_free(b) and (hit := model.hits(b)) is not None:
         return JointPath((), reason=f"the goal pose touches {the(hit)}", blocked_by=hit)
     if model.segment_free(a, b):
         return JointPath((q0, q1), seconds=time.perf_counter() - t0)
     blocked = model.path_hits([q0, q1])
-    if (hit := model.hits(a)) is not None:
+    if not model.state_free(a) and (hit := model.hits(a)) is not None:
         return JointPath((), reason=f"the arm starts touching {the(hit)}", blocked_by=hit)
     path = _retraced(model, [q0, *retrace], b, timeout) if retrace else None
     if path is None:

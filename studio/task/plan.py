@@ -312,7 +312,7 @@ def _clear_of(cell: Cell, scene: Scene, container: Twin, tcp: Pose) -> Pose:
     for k in range(int(MAX_RELEASE_RAISE * 100) + 1):
         p = tcp.translated(dz=k / 100)
         ik = kin.ik(p, q)
-        if ik.joints is not None and any(model.hits(s) is None for s in ik.solutions):
+        if ik.joints is not None and any(model.state_free(s) for s in ik.solutions):
             return p
     return tcp
 
@@ -627,7 +627,7 @@ class Execution:
         if ik.joints is None:
             return straight  # the arm itself says why it cannot reach
         model = self._model(held)
-        if model.hits(q) is not None:
+        if not model.state_free(q):
             return straight  # guided into contact (the jaws round the object): no way to plan out
         goal = free_goal(model, ik.joints, ik.solutions, q)
         path = self._previewed(model, q, goal) or plan_path(model, q, goal, retrace=retrace)
@@ -731,7 +731,7 @@ def free_move_command(cell: Cell, scene: Scene, target: Pose, speed: float = 1.0
     held = cell.gripper.state().held
     poses = [(t, world.pose_of(t.id)) for t in scene.twins if t.id != held]
     model = CollisionModel.of_cell(cell.arm.kinematics, scene, poses)
-    if model.hits(q) is not None:  # guided into contact: straight, as before planning
+    if not model.state_free(q):  # guided into contact: straight, as before planning
         return Command("move", pose=target, speed=speed)
     goal = free_goal(model, ik.joints, ik.solutions, q)
     path = plan_path(model, q, goal)
@@ -773,7 +773,7 @@ def free_goal(
     """The IK solution quickest to reach that touches nothing (else the nearest: the planner
     then says what it touches)."""
     ranked = sorted(solutions, key=lambda s: travel_time(s, q))
-    return next((s for s in ranked if model.hits(s) is None), nearest)
+    return next((s for s in ranked if model.state_free(s)), nearest)
 
 
 def _status(res: CommandResult) -> str:
