@@ -57,6 +57,7 @@ class World:
         c.setPhysicsEngineParameter(numSolverIterations=20, deterministicOverlappingPairs=1)
         self.floor = c.loadURDF("plane.urdf", [0, 0, FLOOR_Z])
         self._static_poses: dict[str, Pose] = {}
+        self._poses_now: dict[str, Pose] = {}  # moving twins, until the next step
         self.bodies: dict[str, TwinBody] = {t.id: self._add_twin(t) for t in scene.twins}
         self.body_to_id = {tb.body: tid for tid, tb in self.bodies.items()}
         self.robot = self._add_robot()
@@ -213,17 +214,20 @@ class World:
         """The twin's frame in the world (bounding-box centre, turned by its yaw).
 
         Static twins never move and primitive twins need no offset: both skip the
-        pose composition, since front ends ask for every twin at 30 Hz.
+        pose composition, since front ends ask for every twin at 30 Hz. A moving twin's pose
+        is kept until the physics steps (or a twin is placed, or the state restored): one
+        dialogue turn asks for each twin a dozen times between two steps.
         """
+        if (known := self._static_poses.get(twin_id)) is not None:
+            return known
+        if (now := self._poses_now.get(twin_id)) is not None:
+            return now
         tb = self.bodies[twin_id]
-        if tb.twin.static and twin_id in self._static_poses:
-            return self._static_poses[twin_id]
         pos, orn = self.client.getBasePositionAndOrientation(tb.body)
         pose = Pose(tuple(pos), _wxyz(orn))
         if tb.body_to_twin != _IDENTITY:
             pose = pose.compose(tb.body_to_twin)
-        if tb.twin.static:
-            self._static_poses[twin_id] = pose
+        (self._static_poses if tb.twin.static else self._poses_now)[twin_id] = pose
         return pose
 
     def place_twin(self, twin_id: str, pose: Pose) -> None:
@@ -233,6 +237,7 @@ class World:
         self.client.resetBasePositionAndOrientation(tb.body, body.position, _xyzw(body.wxyz))
         self.client.resetBaseVelocity(tb.body, [0, 0, 0], [0, 0, 0])
         self._static_poses.pop(twin_id, None)
+        self._poses_now.clear()
 
     def twin_poses(self) -> dict[str, Pose]:
         return {tid: self.twin_pose(tid) for tid in self.bodies}
@@ -251,9 +256,12 @@ class World:
 
     def restore(self, state_id: int) -> None:
         self.client.restoreState(stateId=state_id)
+        self._static_poses.clear()
+        self._poses_now.clear()
 
     def step(self) -> None:
         self._step_simulation()
+        self._poses_now.clear()
         self.time += TIME_STEP
 
     def close(self) -> None:
