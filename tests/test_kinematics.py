@@ -160,4 +160,7 @@ def test_half_a_turn_either_way_takes_the_unwound_angle():
     res = kin.ik(kin.fk(q), ref)
     assert res.ok
     for sol in res.solutions:
-        assert all(abs(a) <= np.pi + 1e-9 or abs(a - r) < np.pi - 1e-9 for a, r in zip(sol, ref))
+        assert all(
+            abs(a) <= np.pi + 1e-9 or abs(a - r) < np.pi - 1e-9
+            for a, r in zip(sol, ref, strict=True)
+        )

@@ -99,13 +99,15 @@ def test_a_planned_move_keeps_the_limits_rests_at_both_ends_and_passes_its_via_p
 
 
 def test_corners_are_rounded_where_that_is_free_and_it_is_faster(planned):
-    """The shelves paths round their corners by the full blend (nothing is that close), and
-    rounding beats stopping at every via point."""
+    """The shelves paths round their corners by the full blend (nothing is that close); a path
+    is never timed slower than stopping at every via point, and over the picks' paths rounding
+    is quicker."""
     scene = load_scene(SHELVES)
     model = CollisionModel.of_cell(
         kinematic_cell(scene).arm.kinematics, scene, [(t, t.pose) for t in scene.twins]
     )
     v, a = velocity_limits(speed_fraction(1.0)), acceleration_limits(speed_fraction(1.0))
+    steps = {"rounded": 0, "stopping": 0}
     for path in planned:
         if not model.path_free(path):
             continue
@@ -113,9 +115,12 @@ def test_corners_are_rounded_where_that_is_free_and_it_is_faster(planned):
         points = np.asarray(path)
         rounded = timed_path(points, BLEND, v, a, CONTROL_PERIOD)
         stopping = timed_path(points, 0.0, v, a, CONTROL_PERIOD)
-        assert len(rounded) < len(stopping)
+        assert len(rounded) <= len(stopping)  # never slower: the quicker of the two is run
+        steps["rounded"] += len(rounded)
+        steps["stopping"] += len(stopping)
         for via in path[1:-1]:  # stopping passes through each via point exactly
             assert np.min(np.linalg.norm(stopping - np.asarray(via), axis=1)) < 1e-9
+    assert steps["rounded"] < steps["stopping"]  # over the picks' paths, rounding gains
 
 
 def test_a_move_without_via_points_keeps_its_min_jerk_timing():

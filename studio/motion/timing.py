@@ -222,7 +222,20 @@ def timed_path(
     """Joint set-points every ``dt`` (one row each, the start left out, the end last) along
     the rounded path through ``points``, timed by TOPP-RA within ``velocity`` and
     ``acceleration`` (rad/s, rad/s^2 per joint), at rest at the start, the end and every
-    corner left sharp."""
+    corner left sharp. Where stopping at the corners is quicker, stopping it is: a corner
+    between moves of different joints (a hub path: turn the base, then unfold) gains nothing
+    from rounding, which couples joints that would each slow down anyway, and TOPP-RA then
+    times the curve slower than two stops."""
+    rounded = _timed_pieces(points, blend, velocity, acceleration, dt)
+    if blend <= 0.0:
+        return rounded
+    stopping = _timed_pieces(points, 0.0, velocity, acceleration, dt)
+    return rounded if len(rounded) <= len(stopping) else stopping
+
+
+def _timed_pieces(
+    points: np.ndarray, blend: float, velocity: np.ndarray, acceleration: np.ndarray, dt: float
+) -> np.ndarray:
     rows = [_timed(p, velocity * LIMIT_MARGIN, acceleration * LIMIT_MARGIN, dt)
             for p in pieces(np.asarray(points, dtype=float), blend)]  # fmt: skip
     if not rows:

@@ -3,7 +3,7 @@ into the joint limits and the choice of the nearest, in one call (~5-8 us from P
 
 Its own module so that numba is imported at the first solve, not whenever the kinematics
 are (``studio parse`` and ``studio statechart`` never solve). The scalar helpers and the
-constants are :mod:`studio.ur10.kinematics`'s, compiled here.
+constants are :mod:`studio.ur10.dh`'s, compiled here.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from studio.ur10.kinematics import (
+from studio.ur10.dh import (
     _EPS,
     _SINGULAR,
     _TWO_PI,
