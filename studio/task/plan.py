@@ -268,6 +268,24 @@ def destination_poses(
     return above, (above if task.release == "drop" else place_tcp)
 
 
+#: How far open jaws are drawn back, level, off an object let go from the side (metres).
+SIDE_BACK_OFF = 0.08
+
+
+def _backed_off(tcp: Pose, distance: float) -> Pose:
+    """The TCP drawn back level the way the gripper came in: lifting open jaws straight up
+    from an object held from the side can carry it along (a tilted can wedged between the
+    fingers in pybullet); drawn back, they slide off it. Level, so the fingers, released
+    above a container's rim, stay above it."""
+    approach = tcp.matrix()[:3, 2].copy()
+    approach[2] = 0.0
+    norm = float(np.linalg.norm(approach))
+    if norm < 1e-6:
+        return tcp
+    dx, dy = (-distance * approach[:2] / norm).tolist()
+    return tcp.translated(dx=dx, dy=dy)
+
+
 def _pointing_down(tcp: Pose) -> bool:
     """Whether the gripper points (nearly) straight down, as a grasp from above holds it."""
     return float(tcp.matrix()[2, 2]) < -0.9
@@ -567,7 +585,11 @@ class Execution:
                 return self._outcome(_status(res), res.message)
         yield Command("open")
         self._reached(Param.R)
-        yield Command("move", pose=self.cell.arm.state().tcp.translated(dz=RETREAT), linear=True)
+        tcp = self.cell.arm.state().tcp
+        if not _pointing_down(tcp):  # held from the side: slide the jaws off it, then rise
+            tcp = _backed_off(tcp, SIDE_BACK_OFF)
+            yield Command("move", pose=tcp, linear=True)
+        yield Command("move", pose=tcp.translated(dz=RETREAT), linear=True)
         for _ in range(3):  # let the object come to rest before judging where it is
             res = yield Command("open")
         return self._judge()
