@@ -13,9 +13,9 @@ import time
 
 import numpy as np
 
+from studio.engine.session import Session
 from studio.robot import Command
 from studio.scene import load_scene
-from studio.session import Session
 from studio.sim.robot import sim_cell
 
 TURNS = [

@@ -20,9 +20,10 @@ import copy
 import time
 from typing import Any
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, Outcome, run_blocking
 from studio.kinematic import kinematic_cell
 from studio.scene import Scene, scene_from_dict
-from studio.task.plan import Execution, Outcome, PickPlace, run_blocking
 
 #: The shelf: board centre (x, y), size (x, y), the front edge faces -y (towards the robot).
 SHELF_XY, BOARD = (0.48, 0.52), (0.36, 0.30)

@@ -136,7 +136,7 @@ def bench_pybullet(kin: UR10Kinematics, goals: list[Pose], **kw) -> tuple[float,
 COLD_START = """
 import time
 t0 = time.perf_counter()
-import studio.session, studio.sim
+import studio.engine.session, studio.sim
 from studio.pose import Pose
 from studio.ur10.kinematics import UR10Kinematics
 t1 = time.perf_counter()

@@ -25,6 +25,8 @@ from collections.abc import Callable
 import numpy as np
 import ruckig
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.kinematic import kinematic_cell
 from studio.motion.collision import CollisionModel
 from studio.motion.timing import (
@@ -37,7 +39,6 @@ from studio.motion.timing import (
 from studio.motion.trajectory import CONTROL_PERIOD, speed_fraction, speed_limits, trajectory
 from studio.paths import SCENES_DIR
 from studio.scene import load_scene
-from studio.task.plan import Execution, PickPlace, run_blocking
 
 SHELVES = SCENES_DIR / "shelves.json"
 FRACTION = speed_fraction(1.0)

@@ -24,11 +24,11 @@ from statistics import median
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
+from studio.engine.session import Session  # noqa: E402
+from studio.formats.recording import Recorder, header, read_recording  # noqa: E402
 from studio.kinematic import kinematic_cell  # noqa: E402
 from studio.scene import load_scene  # noqa: E402
-from studio.session import Session  # noqa: E402
 from studio.study.report import read_folder, report_html  # noqa: E402
-from studio.task.recording import Recorder, header, read_recording  # noqa: E402
 from studio.ui.recorder import SessionRecorder  # noqa: E402
 
 RECORDINGS = sorted((ROOT / "tests" / "data" / "recordings").glob("*.jsonl"))

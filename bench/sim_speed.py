@@ -22,11 +22,12 @@ import time
 
 import pybullet as pb
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.kinematic import kinematic_cell
 from studio.scene import load_scene
 from studio.sim.robot import ARM_EFFORT, SimRobot
 from studio.sim.world import World
-from studio.task.plan import Execution, PickPlace, run_blocking
 
 
 def clocks() -> tuple[float, float]:

@@ -23,13 +23,14 @@ import numpy as np
 
 from studio import __version__
 from studio.cli.export import dry_run_in_sim
+from studio.execution.placement import pick_place_of
+from studio.execution.skill import Execution, Outcome, run_blocking
+from studio.formats.taskfile import load_task
 from studio.kinematic import kinematic_cell
 from studio.paths import ROOT
 from studio.robot import Arm, ArmState, Cell, Command, CommandResult, Joints
 from studio.scene import load_scene
 from studio.sim.robot import sim_cell
-from studio.task.plan import Execution, Outcome, pick_place_of, run_blocking
-from studio.task.taskfile import load_task
 from studio.ur10.kinematics import UR10Kinematics
 from studio.urscript.dry_run import DryRun
 from studio.urscript.emit import ExportOptions

@@ -8,8 +8,8 @@
   measures it; a real cell without perception tracks it from the scene and from
   what the arm itself did (:class:`studio.tracked_world.TrackedWorld`).
 
-The engine (:class:`studio.session.Session`) and the executor
-(:mod:`studio.task.plan`) take a :class:`Cell` of the three as an argument and
+The engine (:class:`studio.engine.session.Session`) and the executor
+(:mod:`studio.execution.skill`) take a :class:`Cell` of the three as an argument and
 import no back end: the command-line entry points build one (pybullet, the ideal
 kinematic arm, a robot process over MQTT). Nothing is probed with ``getattr``:
 what an implementation cannot offer is not in the interface.

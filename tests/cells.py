@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from studio.engine.session import Session
 from studio.robot import Cell
 from studio.scene import Scene
-from studio.session import Session
 
 
 def new_cell(scene: Scene, backend: str = "sim") -> Cell:

@@ -18,9 +18,9 @@ import viser
 from cells import new_session
 
 from studio import __version__
+from studio.formats.recording import Recorder, header
 from studio.pose import DOWN_WXYZ, Pose
 from studio.scene import Scene
-from studio.task.recording import Recorder, header
 from studio.ui.app import StudioApp
 from studio.ui.view import camera_start
 

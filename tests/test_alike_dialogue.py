@@ -7,11 +7,11 @@ from __future__ import annotations
 import pytest
 from cells import new_session, robot_lines, settle
 
+from studio.engine.session import Session
+from studio.formats.taskfile import SurfacePoint
 from studio.paths import ROOT
 from studio.scene import load_scene
-from studio.session import Session
 from studio.task.model import Param
-from studio.task.taskfile import SurfacePoint
 
 
 @pytest.fixture()

@@ -28,10 +28,10 @@ from hypothesis import strategies as st
 from studio.cli.parse import frame
 from studio.cli.run import ScriptError, parse_line
 from studio.dialogue.language import LanguageModel
+from studio.formats.autosave import AutosaveError, read_autosave
+from studio.formats.taskfile import TaskFileError, load_task
 from studio.remote import protocol
 from studio.scene import SceneError, load_scene
-from studio.task.autosave import AutosaveError, read_autosave
-from studio.task.taskfile import TaskFileError, load_task
 
 pytestmark = pytest.mark.fuzz
 

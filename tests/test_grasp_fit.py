@@ -9,6 +9,8 @@ import math
 import numpy as np
 import pytest
 
+from studio.execution.placement import PickPlace, PlanError, fit_grasp
+from studio.execution.skill import Execution, run_blocking
 from studio.grasp import (
     LIFT_OFF,
     SideGrasp,
@@ -22,7 +24,6 @@ from studio.grasp import (
 from studio.paths import SCENES_DIR
 from studio.pose import Pose
 from studio.scene import load_scene
-from studio.task.plan import Execution, PickPlace, PlanError, fit_grasp, run_blocking
 
 SHELVES = SCENES_DIR / "shelves.json"
 
@@ -69,9 +70,9 @@ def test_the_fitted_grasp_is_free_all_along_in_the_collision_model(shelves):
     """The approach, the lift off, the pull-out and the rise, sampled on the executor's own
     straight lines: nothing but the jar itself is touched (its support by the held jar only
     as it leaves it)."""
+    from studio.execution.placement import plan_waypoints
     from studio.motion.collision import CollisionModel
     from studio.motion.trajectory import linear_waypoints
-    from studio.task.plan import plan_waypoints
 
     scene, cell = shelves
     task, _ = fit_grasp(cell, scene, PickPlace.with_defaults(scene, "jar", "bin"))

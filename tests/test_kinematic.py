@@ -35,7 +35,7 @@ from studio.robot import Cell, Command, CommandResult, run_to_completion
 from studio.scene import Scene, load_scene
 from studio.ur10.model import HOME_JOINTS
 
-# the executor's clearances (studio/task/plan.py), restated until it drives the Cell seam
+# the executor's clearances (studio/execution/skill.py), restated until it drives the Cell seam
 RIM_CLEARANCE, CARRY_CLEARANCE, PALM_CLEARANCE, MAX_CARRY_HEIGHT, RETREAT = (
     0.05,
     0.05,

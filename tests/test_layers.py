@@ -11,7 +11,7 @@ import pytest
 @pytest.mark.parametrize(
     "modules",
     [
-        "studio.session, studio.ui.app, studio.ui.modes",
+        "studio.engine.session, studio.ui.app, studio.ui.modes",
         "studio.joint.view, studio.joint.view_cell, studio.joint.view_scene",
         "studio.kinematic, studio.tracked_world, studio.remote.client, studio.remote.server",
         "studio.cli.cells, studio.cli.parse",
@@ -28,7 +28,7 @@ def test_a_session_on_the_kinematic_arm_never_loads_pybullet() -> None:
         "import sys\n"
         "from studio.scene import load_scene\n"
         "from studio.kinematic import kinematic_cell\n"
-        "from studio.session import Session\n"
+        "from studio.engine.session import Session\n"
         "scene = load_scene()\n"
         "s = Session(scene, kinematic_cell(scene))\n"
         "def settle():\n"

@@ -80,7 +80,7 @@ def test_the_model_never_calls_free_what_pybullet_sees_touching():
 
 def test_the_planner_goes_round_the_post():
     """Home to above the can: the straight joint line runs into the post; the plan does not."""
-    from studio.task.plan import PickPlace
+    from studio.execution.placement import PickPlace
 
     model, kin = _model()
     scene = load_scene(SHELVES)
@@ -116,8 +116,9 @@ def test_a_free_straight_line_is_not_planned():
 def _run_with_contacts(obj: str, planning: bool):
     """One pick into the bin on pybullet; every contact of the arm, the gripper or the held
     object with a static twin during the whole execution, read each control step."""
+    from studio.execution.placement import PickPlace
+    from studio.execution.skill import Execution
     from studio.sim.robot import SimRobot
-    from studio.task.plan import Execution, PickPlace
 
     scene = load_scene(SHELVES)
     robot = SimRobot(scene)
@@ -224,8 +225,9 @@ def test_the_kinematic_arm_follows_the_via_points():
 @pytest.mark.parametrize("obj", ["cube", "bottle", "can", "shelf_box", "jar"])
 def test_every_shelves_object_on_the_kinematic_arm(obj):
     """The planner serves every arm, not just pybullet: the kinematic cell picks them all."""
+    from studio.execution.placement import PickPlace
+    from studio.execution.skill import Execution, run_blocking
     from studio.kinematic import kinematic_cell
-    from studio.task.plan import Execution, PickPlace, run_blocking
 
     scene = load_scene(SHELVES)
     cell = kinematic_cell(scene)

@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from studio.execution.placement import PickPlace
+from studio.execution.preview import CHANGED, execution_of, preview_task
+from studio.execution.skill import run_blocking
 from studio.paths import SCENES_DIR
 from studio.pose import Pose
-from studio.preview import CHANGED, execution_of, preview_task
 from studio.scene import load_scene
-from studio.task.plan import PickPlace, run_blocking
 
 SHELVES = SCENES_DIR / "shelves.json"
 
@@ -136,7 +137,7 @@ def test_show_me_in_the_browser_draws_the_path_before_anything_moves_and_run_fol
 
     with running_studio(load_scene(SHELVES)) as studio, chromium() as ctx:
         page, _ = open_studio(ctx, studio)
-        s = studio.session
+        s = studio.engine.session
         command_box(page).fill("put the cube in the bin")
         page.get_by_role("button", name="Send").click()
         wait_until(lambda: s.dialogue_state == "Confirm", 30, "a Confirm prompt")

@@ -20,6 +20,8 @@ from typing import Any
 import paho.mqtt.client as mqtt
 import pytest
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.remote.broker import Broker, free_port, terminate
 from studio.remote.client import MqttRobot, RobotUnavailable, connect_robot
 from studio.remote.protocol import PayloadError, Topics, decode, encode
@@ -27,7 +29,6 @@ from studio.remote.server import RobotServer
 from studio.robot import Command, CommandResult, run_to_completion
 from studio.scene import DEFAULT_SCENE, Scene, load_scene
 from studio.sim.robot import SimRobot
-from studio.task.plan import Execution, PickPlace, run_blocking
 from studio.ur10.model import HOME_JOINTS
 
 pytestmark = pytest.mark.mqtt

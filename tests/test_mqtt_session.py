@@ -9,10 +9,10 @@ import pytest
 from test_mqtt import robot_process, stop_process
 
 from studio.cli.run import parse_script, play
+from studio.engine.session import Session
 from studio.remote.broker import Broker
 from studio.remote.client import connect_robot
 from studio.scene import load_scene
-from studio.session import Session
 from studio.task.model import Param
 
 pytestmark = pytest.mark.mqtt

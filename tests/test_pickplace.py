@@ -9,10 +9,11 @@ import sys
 import numpy as np
 import pytest
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.paths import SCENES_DIR
 from studio.robot import Command, run_to_completion
 from studio.task.model import Param
-from studio.task.plan import Execution, PickPlace, run_blocking
 
 GRASPABLE = ["red_cube", "blue_cube", "green_cylinder", "red_ball", "yellow_duck", "mug"]
 

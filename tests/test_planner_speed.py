@@ -129,6 +129,6 @@ def test_the_lazy_route_skips_a_blocked_edge():
 
 def test_importing_the_studio_does_not_load_numba():
     """The compiled check loads at the first check, so commands that never plan start fast."""
-    code = "import sys, studio.session, studio.cli, studio.task.plan; print('numba' in sys.modules)"
+    code = "import sys, studio.engine.session, studio.cli, studio.execution.skill; print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -7,8 +7,8 @@ import math
 import pytest
 
 from studio.dialogue.language import LanguageModel, combine
-from studio.dialogue.pointing import resolve_ray
 from studio.scene import load_scene
+from studio.world.pointing import resolve_ray
 
 EYE = (1.45, 0.0, 0.45)  # the person's position in the work bench
 

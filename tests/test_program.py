@@ -12,12 +12,12 @@ import pytest
 from cells import new_session, robot_lines, settle
 
 from studio.cli.run import parse_script, play
+from studio.engine.session import Session
+from studio.formats.autosave import read_autosave
+from studio.formats.program_file import FORMAT, program_chart, program_from_json
+from studio.formats.taskfile import TaskFileError
 from studio.paths import ROOT
 from studio.scene import load_scene
-from studio.session import Session
-from studio.task.autosave import read_autosave
-from studio.task.program import FORMAT, program_chart, program_from_json
-from studio.task.taskfile import TaskFileError
 
 SESSIONS = Path(__file__).parent / "data" / "sessions"
 
@@ -289,7 +289,7 @@ def test_an_unanswered_list_is_asked_again_after_a_restart(session, tmp_path):
 
 
 def test_a_kept_move_whose_object_left_the_scene_is_dropped(session, tmp_path):
-    from studio.task.autosave import autosave_from_json
+    from studio.formats.autosave import autosave_from_json
 
     session.say("put the red cube in the box and the blue cube in the tray")
     data = session.docs.autosaved().to_json(session.scene)

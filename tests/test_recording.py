@@ -13,8 +13,7 @@ from cells import new_session
 from recorded import SCRIPTS, RecordedStudio, comparable
 
 from studio.cli.run import play
-from studio.scene import load_scene
-from studio.task.recording import (
+from studio.formats.recording import (
     FORMAT,
     Recorder,
     RecordingError,
@@ -22,7 +21,8 @@ from studio.task.recording import (
     read_recording,
     scene_reference,
 )
-from studio.task.script import ScriptError, parse_script
+from studio.formats.script import ScriptError, parse_script
+from studio.scene import load_scene
 
 RECORDINGS = sorted((Path(__file__).parent / "data" / "recordings").glob("*.jsonl"))
 SCHEMA = Path(__file__).parent.parent / "static" / "recording.schema.json"
@@ -239,7 +239,7 @@ def test_a_new_recorder_never_overwrites_and_a_killed_one_keeps_its_lines(tmp_pa
         f"""
         import os, signal, time
         from pathlib import Path
-        from studio.task.recording import Recorder, header
+        from studio.formats.recording import Recorder, header
         r = Recorder(Path({str(tmp_path)!r}) / "killed", header("workbench", "h", None, "0", "sim"))
         for i in range(200):
             r.write({{"say": f"line {{i}}", "t": float(i)}})

@@ -31,9 +31,9 @@ from conftest_browser import (
 )
 
 from studio import __version__
+from studio.formats.recording import Recorder, header, read_recording
+from studio.formats.script import parse_script
 from studio.scene import load_scene
-from studio.task.recording import Recorder, header, read_recording
-from studio.task.script import parse_script
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
@@ -63,7 +63,7 @@ def test_a_session_taught_in_chromium_replays_to_the_same_task_and_outcome(tmp_p
     recorder = Recorder(tmp_path, first)
     with running_studio(recorder=recorder) as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
-        s = studio.session
+        s = studio.engine.session
         command_box(page).fill(SENTENCE)
         page.get_by_role("button", name="Send").click()
         wait_until(lambda: any("pick this" in t.text for t in s.transcript), 20, "the sentence")

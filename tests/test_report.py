@@ -14,8 +14,8 @@ import sys
 import pytest
 from recorded import SCRIPTS, RecordedStudio
 
+from studio.formats.recording import read_recording
 from studio.study.metrics import session_metrics, summarise
-from studio.task.recording import read_recording
 
 PLAN = [
     ("P01", "speech", "typed_only"),

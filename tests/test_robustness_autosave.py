@@ -19,7 +19,7 @@ import viser
 from cells import new_session
 
 from studio.cli.serve import default_autosave
-from studio.session import Session
+from studio.engine.session import Session
 from studio.ui.app import StudioApp
 
 URL_LINE = "Teach-in Studio ("

@@ -79,9 +79,9 @@ def test_a_broker_restart_mid_task_does_not_abort_the_execution(broker):
     from test_mqtt import robot_process, stop_process
 
     from studio.cli.run import parse_script, play
+    from studio.engine.session import Session
     from studio.remote.client import connect_robot
     from studio.scene import load_scene
-    from studio.session import Session
 
     proc = robot_process(broker, "restart")
     session = None

@@ -9,7 +9,7 @@ import sys
 import pytest
 from cells import new_session
 
-from studio.session import Session
+from studio.engine.session import Session
 from studio.task.model import Param, Phase
 
 TEACH = ["pick the red cube and put it in the box"]

@@ -18,12 +18,13 @@ from test_scripted_sessions import SESSIONS, played_as_expected
 from ur_rtde_standin import StandInController
 
 from studio.cli.run import parse_script, play
+from studio.engine.session import Session
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.paths import ROOT
 from studio.robot import Command, run_to_completion
 from studio.rtde.robot import CONTROL_TICK, RtdeRobot
 from studio.scene import load_scene
-from studio.session import Session
-from studio.task.plan import Execution, PickPlace, run_blocking
 
 HOST = "ur10.standin"
 #: Set to a URSim's (or a real arm's) address to run the scripted sessions through the real
@@ -208,7 +209,7 @@ def test_a_lost_connection_is_the_robot_offline_path(scene):
 def test_ur_rtde_is_imported_only_behind_the_rtde_back_end():
     """The engine imports no ur-rtde (also held by lint-imports); the real classes exist."""
     code = (
-        "import sys, studio.session, studio.urscript.dry_run, studio.cli.cells;"
+        "import sys, studio.engine.session, studio.urscript.dry_run, studio.cli.cells;"
         "print(any(m.startswith('rtde_') for m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)

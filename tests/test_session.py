@@ -8,9 +8,9 @@ import pytest
 from cells import new_session, robot_lines, settle
 
 from studio.cli.run import parse_script, play
+from studio.engine.session import Session
 from studio.pose import DOWN_WXYZ, Pose
 from studio.robot import Command
-from studio.session import Session
 from studio.task.model import Arm, Gripper, Param
 
 
@@ -303,7 +303,7 @@ def test_go_after_a_stop_while_carrying_carries_on(session):
 
 
 def test_autosave_is_versioned_and_a_foreign_file_is_refused(session, tmp_path):
-    from studio.task.autosave import FORMAT, AutosaveError
+    from studio.formats.autosave import FORMAT, AutosaveError
 
     session.say("pick the red cube")
     session.confirm(True)

@@ -8,13 +8,13 @@ from __future__ import annotations
 import pytest
 from cells import new_session, robot_lines, settle
 
+from studio.engine.session import Session
+from studio.formats.taskfile import SurfacePoint
 from studio.geometry import level_of, shelving_parts, support_height
 from studio.motion.collision import twin_boxes
 from studio.paths import ROOT
 from studio.scene import SceneError, load_scene, scene_from_dict
-from studio.session import Session
 from studio.task.model import Param
-from studio.task.taskfile import SurfacePoint
 
 SCENE = ROOT / "scenes" / "storage.json"
 

@@ -9,10 +9,7 @@ from typing import Any
 
 import pytest
 
-from studio.pose import Pose
-from studio.scene import Scene, load_scene
-from studio.task.model import Param, answer, give, ready, reset
-from studio.task.taskfile import (
+from studio.formats.taskfile import (
     Modality,
     Provenance,
     SurfacePoint,
@@ -25,6 +22,9 @@ from studio.task.taskfile import (
     save_task,
     task_from_json,
 )
+from studio.pose import Pose
+from studio.scene import Scene, load_scene
+from studio.task.model import Param, answer, give, ready, reset
 
 
 @pytest.fixture(scope="module")

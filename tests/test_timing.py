@@ -9,6 +9,8 @@ import json
 import numpy as np
 import pytest
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.kinematic import kinematic_cell
 from studio.motion.collision import CollisionModel
 from studio.motion.timing import (
@@ -24,7 +26,6 @@ from studio.motion.trajectory import CONTROL_PERIOD, speed_fraction, speed_limit
 from studio.paths import SCENES_DIR
 from studio.robot import Cell, Command, Joints
 from studio.scene import load_scene, scene_from_dict
-from studio.task.plan import Execution, PickPlace, run_blocking
 from studio.ur10.limits import JOINT_ACCELERATION_LIMITS, JOINT_SPEED_LIMITS
 from studio.ur10.model import HOME_JOINTS
 

@@ -18,8 +18,8 @@ import viser
 from cells import new_session
 
 from studio.cli import serve as ui_cli
+from studio.formats.taskfile import task_from_json
 from studio.pose import DOWN_WXYZ, Pose
-from studio.task.taskfile import task_from_json
 from studio.ui.app import StudioApp
 from studio.ui.panels import panel_model
 from studio.ui.pointing_beam import FADE_S, HOLD_S, PointingBeam, beam_opacity, ray_hit
@@ -280,7 +280,7 @@ def test_fast_robot_poser_matches_viser_urdf(urdf):
 
 
 def test_task_panel_shows_defaults_as_default(studio):
-    s = studio.session
+    s = studio.engine.session
     s.say("pick the red cube")
     s.confirm(True)
     table = panel_model(s).task

@@ -20,19 +20,20 @@ from cells import new_cell, new_session
 from studio import __version__
 from studio.cli.run import parse_script as parse_events
 from studio.cli.run import play
+from studio.execution.placement import pick_place_of
+from studio.execution.skill import Execution, run_blocking
+from studio.formats.taskfile import load_task, task_from_json
 from studio.kinematic import kinematic_cell
 from studio.paths import ROOT
 from studio.robot import Cell, Command, CommandResult
 from studio.scene import load_scene
-from studio.task.plan import Execution, pick_place_of, run_blocking
-from studio.task.taskfile import load_task, task_from_json
 from studio.ur10.kinematics import fk_tool0
 from studio.ur10.model import TCP_OFFSET
 from studio.urscript.dry_run import DryRun, DryRunError
 from studio.urscript.emit import ExportOptions, robotiq_force, robotiq_newtons
 from studio.urscript.export import export_urscript, task_program
 from studio.urscript.parse import ScriptSyntaxError, parse_script
-from studio.urscript.program import JointMove, LinearMove, ProgramError
+from studio.urscript.segments import JointMove, LinearMove, ProgramError
 
 DATA = Path(__file__).parent / "data"
 PAPER_TASK = DATA / "paper_task.json"

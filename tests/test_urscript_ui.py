@@ -8,7 +8,7 @@ from test_ui import studio, teach_by_pointing, urdf  # noqa: F401  (fixtures)
 from studio.kinematic import kinematic_cell
 from studio.urscript.dry_run import DryRun
 from studio.urscript.parse import parse_script
-from studio.urscript.program import ProgramError
+from studio.urscript.segments import ProgramError
 
 
 def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_program(studio, scene):  # noqa: F811

@@ -17,10 +17,10 @@ from pathlib import Path
 
 from studio import __version__
 from studio.cli import add_task_scene_argument, fail, warn
+from studio.execution.skill import Outcome
+from studio.formats.taskfile import TaskFileError, load_task
 from studio.scene import Scene
 from studio.task.model import Param
-from studio.task.plan import Outcome
-from studio.task.taskfile import TaskFileError, load_task
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         scene = load_scene_or_exit(str(SCENES_DIR / f"{task.scene_name}.json"), "export")
     from studio.urscript.emit import ExportOptions
     from studio.urscript.export import export_urscript
-    from studio.urscript.program import ProgramError
+    from studio.urscript.segments import ProgramError
 
     options = ExportOptions(
         gripper=args.gripper,

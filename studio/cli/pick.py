@@ -86,8 +86,9 @@ def run(args: argparse.Namespace) -> int:
         return fail("pick", problem)
     if args.force is not None and not (0 < args.force <= 200):
         return fail("pick", "--force must be between 0 and 200 newtons")
+    from studio.execution.placement import PickPlace
+    from studio.execution.skill import Execution, run_blocking
     from studio.sim.robot import sim_cell
-    from studio.task.plan import Execution, PickPlace, run_blocking
 
     cell = sim_cell(scene)
     try:

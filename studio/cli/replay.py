@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING
 
 from studio import jsonio
 from studio.cli import add_task_scene_argument, fail, warn
+from studio.formats.taskfile import TaskFileError, TaughtTask, load_task
 from studio.scene import Scene
-from studio.task.taskfile import TaskFileError, TaughtTask, load_task
 
 if TYPE_CHECKING:
     from studio.sim.robot import SimRobot
@@ -114,8 +114,9 @@ def run(args: argparse.Namespace) -> int:
         check_clear(moves, scene)
     except ValueError as exc:
         return fail("replay", str(exc))
+    from studio.execution.placement import pick_place_of
+    from studio.execution.skill import Execution, run_blocking
     from studio.sim.robot import SimRobot
-    from studio.task.plan import Execution, pick_place_of, run_blocking
 
     robot = SimRobot(scene)  # the simulator itself: replay moves twins about in its world
     cell = robot.cell
@@ -140,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _load_steps(path: str, scene: Scene | None) -> list[TaughtTask]:
     """A task file's one task, or a program file's steps (``teachin-program/1``)."""
-    from studio.task.program import is_program, load_program
+    from studio.formats.program_file import is_program, load_program
 
     try:
         data = jsonio.loads(Path(path).read_text(encoding="utf-8"))

@@ -3,7 +3,7 @@
 One JSON object a line: ``{"say": TEXT}``, ``{"point": ID | {"origin", "direction"} |
 {"at"}}``, ``{"confirm": bool}``, ``{"guide": {"position", "wxyz"}}``,
 ``{"wait": SECONDS}``, ``{"press": "run" | "stop" | "reset"}``, ``{"teach_pose": LABEL}``
-(the format is :mod:`studio.task.script`; a ``teachin-recording/1`` file is such
+(the format is :mod:`studio.formats.script`; a ``teachin-recording/1`` file is such
 a script, and replays in its own scene and back end unless flags say otherwise);
 any line may carry ``"t"`` (session seconds) and is
 then played at that time even if the arm is still moving; a line without
@@ -31,8 +31,8 @@ from typing import TYPE_CHECKING, Any
 
 from studio.cli import fail, warn
 from studio.cli.cells import BACKENDS, CellError, add_robot_arguments, build_cell
-from studio.task.recording import scene_reference, script_header
-from studio.task.script import (  # noqa: F401 - the script format's names, used from here too
+from studio.formats.recording import scene_reference, script_header
+from studio.formats.script import (  # noqa: F401 - the script format's names, used from here too
     EVENT_KEYS,
     Event,
     ScriptError,
@@ -42,7 +42,7 @@ from studio.task.script import (  # noqa: F401 - the script format's names, used
 )
 
 if TYPE_CHECKING:
-    from studio.session import Session
+    from studio.engine.session import Session
 
 SETTLE_GAP = 1.0
 STEP = 1 / 30
@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
         cell = build_cell(args, scene)
     except CellError as exc:
         return fail("run", str(exc))
-    from studio.session import Session
+    from studio.engine.session import Session
 
     try:
         outputs = {k: Output(v) for k, v in (("result", args.result), ("export", args.export)) if v}
@@ -216,7 +216,7 @@ def _check_recorded_scene(recorded: dict[str, Any], content_hash: str) -> None:
 def _resume(session: Session, doc: Any) -> None:
     """A recording of a resumed session starts from the teaching its header kept."""
     from studio.cli import CliError
-    from studio.task.autosave import AutosaveError, autosave_from_json
+    from studio.formats.autosave import AutosaveError, autosave_from_json
 
     try:
         session.resume(autosave_from_json(doc, session.scene, "the recording's 'resumed'"))

@@ -24,10 +24,10 @@ from typing import TYPE_CHECKING, Any
 from studio.cli.cells import add_robot_arguments
 
 if TYPE_CHECKING:
+    from studio.formats.autosave import AutosaveLock
+    from studio.formats.recording import Recorder
     from studio.robot import Cell
     from studio.scene import Scene
-    from studio.task.autosave import AutosaveLock
-    from studio.task.recording import Recorder
     from studio.ui.origin_guard import OriginPolicy
 
 from studio.cli import fail, warn
@@ -163,7 +163,7 @@ def default_autosave(scene_name: str, slot: int = 1) -> Path:
     such as ``x/../../../escaped`` cannot put the file outside the cache folder.
     Slot 1 is ``autosave-SCENE.json``; slot n > 1 is ``autosave-SCENE-n.json``.
     """
-    from studio.task.autosave import safe_file_stem
+    from studio.formats.autosave import safe_file_stem
 
     suffix = "" if slot == 1 else f"-{slot}"
     return data_folder() / f"autosave-{safe_file_stem(scene_name)}{suffix}.json"
@@ -186,7 +186,7 @@ def claim_autosave(given: Path | None, scene: Scene) -> ClaimedAutosave:
     carries on with what was taught); a slot whose file is not a readable autosave
     is left as it is and the next slot is used.
     """
-    from studio.task.autosave import AutosaveError, read_autosave
+    from studio.formats.autosave import AutosaveError, read_autosave
 
     if given is not None:
         if given.is_dir():
@@ -228,7 +228,7 @@ def claim_autosave(given: Path | None, scene: Scene) -> ClaimedAutosave:
 
 
 def _lock(path: Path) -> AutosaveLock | None:
-    from studio.task.autosave import AutosaveLock
+    from studio.formats.autosave import AutosaveLock
 
     try:
         return AutosaveLock.acquire(path)
@@ -256,7 +256,7 @@ def new_recorder(
     it (``resumed``, a teachin-autosave/1 document) so ``studio run`` starts there too.
     """
     from studio import __version__
-    from studio.task.recording import Recorder, header
+    from studio.formats.recording import Recorder, header
 
     robot = "remote" if args.broker else args.robot
     first = header(
@@ -322,8 +322,8 @@ def serve(
     """Start the session, server and studio (both modes); block until Ctrl-C."""
     import viser
 
-    from studio.session import Session
-    from studio.task.autosave import AutosaveError
+    from studio.engine.session import Session
+    from studio.formats.autosave import AutosaveError
     from studio.ui.modes import build_studio
     from studio.ui.origin_guard import guarding
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from studio.dialogue.language import Understanding
-from studio.dialogue.pointing import PointingResult
-from studio.task.taskfile import Modality
+from studio.formats.taskfile import Modality
+from studio.world.pointing import PointingResult
 
 
 @dataclass(frozen=True)

@@ -19,10 +19,10 @@ from studio.dialogue.params import Built, ParameterBuilder
 from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
+from studio.formats.taskfile import Modality
 from studio.pose import Pose
 from studio.task import model
 from studio.task.model import Param
-from studio.task.taskfile import Modality
 
 Handler = Callable[[Understanding, Modality, Gesture | None], None]
 

@@ -16,14 +16,14 @@ from studio.dialogue import replies
 from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
 from studio.dialogue.vocabulary import plurals
-from studio.dialogue.world_queries import WorldQueries, twin_of
+from studio.formats.taskfile import Modality
 from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, grasp_width, lifted
 from studio.pose import Pose
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Param, TaskState
-from studio.task.plan import PERSON
-from studio.task.taskfile import Modality
+from studio.world.places import PERSON
+from studio.world.queries import WorldQueries, twin_of
 
 MAX_FORCE = 200.0  # newtons: what the gripper's motors can give
 #: metres above the grasp: higher would leave the carry height the planner allows

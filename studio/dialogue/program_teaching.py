@@ -17,12 +17,12 @@ from studio.dialogue.language import Reference, Understanding
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
 from studio.dialogue.vocabulary import plurals
+from studio.formats.autosave import KeptMove
+from studio.formats.program_file import Program
+from studio.formats.taskfile import TaskFileError, TaughtTask, task_from_json
 from studio.scene import Scene
 from studio.task import model
-from studio.task.autosave import KeptMove
 from studio.task.model import Param
-from studio.task.program import Program
-from studio.task.taskfile import TaskFileError, TaughtTask, task_from_json
 
 
 class ProgramTeaching:

@@ -17,12 +17,12 @@ from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import Understanding
 from studio.dialogue.transcript import Transcript
 from studio.dialogue.vocabulary import plurals
-from studio.dialogue.world_queries import WorldQueries
+from studio.formats.taskfile import Modality, Provenance, TaughtTask, descriptor_defaults
 from studio.pose import Pose
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Approach, Param, Ready, Refused, Request
-from studio.task.taskfile import Modality, Provenance, TaughtTask, descriptor_defaults
+from studio.world.queries import WorldQueries
 
 #: moves the arm over a candidate under confirmation (S_a = P_c)
 Hover = Callable[[Param, Any], None]

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from statistics import mean
 from typing import Any
 
-from studio.task.recording import Recording
+from studio.formats.recording import Recording
 
 MODALITIES = ("typed", "pointing", "guiding", "buttons")
 STROKE_GAP_S = 1.0

@@ -16,8 +16,8 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from studio.formats.recording import RecordingError, read_recording
 from studio.study.metrics import MODALITIES, GroupSummary, SessionMetrics, summarise
-from studio.task.recording import RecordingError, read_recording
 
 MODALITY_COLOURS = {
     "typed": "#1f5fbf",

@@ -1,4 +1,4 @@
-"""``StudioApp``: the browser studio wired to one :class:`studio.session.Session`.
+"""``StudioApp``: the browser studio wired to one :class:`studio.engine.session.Session`.
 
 Data flows one way. Browser events (typing, clicks, Yes/No, drags, uploads) are
 *forwarded* into an ordered input queue; one worker thread feeds them to the
@@ -30,15 +30,15 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 import viser
 
+from studio.execution.preview import Preview
+from studio.formats.recording import Recorder
+from studio.formats.script import Event
 from studio.pose import Pose
-from studio.preview import Preview
 from studio.robot import RobotState
-from studio.task.recording import Recorder
-from studio.task.script import Event
 from studio.ui.gizmo import GuidedArmGizmo
 from studio.ui.panels import PanelModel, Panels, panel_model
+from studio.ui.path_view import PreviewView
 from studio.ui.pointing_beam import PointingBeam, ray_target
-from studio.ui.preview import PreviewView
 from studio.ui.recorder import SessionRecorder
 from studio.ui.view import CellView
 
@@ -46,7 +46,7 @@ from studio.ui.view import CellView
 EXPORT_NAMES = {"task": "task.json", "statechart": "statechart.json", "urscript": "task.script"}
 
 if TYPE_CHECKING:
-    from studio.session import Session
+    from studio.engine.session import Session
 
 log = logging.getLogger(__name__)
 
@@ -321,7 +321,7 @@ class StudioApp:
     def download(self, client: viser.ClientHandle | None, kind: str) -> bytes | None:
         """Export the taught task, its state chart or its URScript program as a file download
         in the browser that asked; a program a real arm must not run is refused, saying why."""
-        from studio.urscript.program import ProgramError
+        from studio.urscript.segments import ProgramError
 
         try:
             data = self.export_bytes(kind)

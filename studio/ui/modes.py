@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING, Any
 import viser
 
 if TYPE_CHECKING:
+    from studio.engine.session import Session
+    from studio.formats.recording import Recorder
     from studio.joint.view import JointActionMode
-    from studio.session import Session
-    from studio.task.recording import Recorder
     from studio.ui.app import StudioApp
 
 TEACH_IN = "Teach-in"

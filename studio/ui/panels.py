@@ -20,8 +20,8 @@ import viser
 from viser.theme import TitlebarConfig
 
 if TYPE_CHECKING:
+    from studio.engine.session import Session
     from studio.scene import Scene
-    from studio.session import Session
 
 LOG_TURNS = 8
 TEACH_POSE_LABELS = ("pregrasp", "grasp", "postgrasp", "destination")

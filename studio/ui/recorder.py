@@ -4,18 +4,18 @@
 (stamped with the session clock, just before the session gets it) and calls
 :meth:`SessionRecorder.observe` after each input and each clock tick, under the
 session's lock. Observing is cheap when nothing changed (one revision compare);
-the lines go to :class:`studio.task.recording.Recorder`, whose own thread writes them.
+the lines go to :class:`studio.formats.recording.Recorder`, whose own thread writes them.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from studio.task.recording import Recorder, note
-from studio.task.script import Event
+from studio.formats.recording import Recorder, note
+from studio.formats.script import Event
 
 if TYPE_CHECKING:
-    from studio.session import Session
+    from studio.engine.session import Session
 
 
 class SessionRecorder:

@@ -5,7 +5,7 @@ whole program first (every function known to the subset, every ``movej`` target 
 joints within the UR-10's limits, every ``movel`` target reachable, the TCP the cell's,
 speeds within the limits) and names the line of the first problem; :func:`dry_run`
 then executes it statement by statement through the seam's :class:`~studio.robot.Command`
-s, and judges the end as an execution does (:func:`studio.task.plan.judge`), against the
+s, and judges the end as an execution does (:func:`studio.execution.skill.judge`), against the
 task the header comment names (``# object: OBJ -> DEST, …``).
 
 What the dry run assumes of the cell: every digital output drives the gripper (high =
@@ -23,9 +23,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from studio.execution.skill import Outcome, judge, outcome_in
 from studio.robot import Cell, Command, CommandResult, Joints, run_to_completion
 from studio.scene import Scene
-from studio.task.plan import Outcome, judge, outcome_in
 from studio.ur10.kinematics import UR10Kinematics
 from studio.ur10.limits import (
     FIRST_RUN_SPEED,
@@ -51,7 +51,7 @@ from studio.urscript.parse import (
     Var,
     While,
 )
-from studio.urscript.program import ProgramError, check_joint_limits
+from studio.urscript.segments import ProgramError, check_joint_limits
 
 #: A digital-output gripper cannot be told a force: the dry run closes it with this.
 DO_GRIP_FORCE = 40.0

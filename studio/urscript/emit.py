@@ -1,4 +1,4 @@
-"""A :class:`~studio.urscript.program.Program` written as a standalone URScript program.
+"""A :class:`~studio.urscript.segments.Program` written as a standalone URScript program.
 
 What a UR programmer expects to read: a header comment (task, scene and its content
 hash, studio version, date, gripper model), one ``def … end`` function called at the
@@ -26,7 +26,7 @@ from studio.ur10.limits import (
     MOVEL_SPEED,
 )
 from studio.ur10.model import TCP_OFFSET
-from studio.urscript.program import (
+from studio.urscript.segments import (
     Grip,
     JointMove,
     LinearMove,

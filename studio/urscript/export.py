@@ -12,13 +12,13 @@ from __future__ import annotations
 import hashlib
 from datetime import UTC, datetime
 
+from studio.execution.placement import pick_place_of
+from studio.formats.taskfile import TaughtTask, dump_task
 from studio.kinematic import kinematic_cell
 from studio.scene import Scene
-from studio.task.plan import pick_place_of
-from studio.task.taskfile import TaughtTask, dump_task
 from studio.ur10.kinematics import UR10Kinematics
 from studio.urscript.emit import ExportOptions, Header, emit
-from studio.urscript.program import Program, ProgramError, build_program
+from studio.urscript.segments import Program, ProgramError, build_program
 
 
 def check_scene(task: TaughtTask, scene: Scene) -> None:

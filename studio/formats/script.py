@@ -2,7 +2,7 @@
 
 Parsed here, below the engine, because two front ends share it: ``studio run``
 plays scripts, and the browser studio's recorder writes the same lines
-(:mod:`studio.task.recording`), so a recording *is* a script. A recording adds
+(:mod:`studio.formats.recording`), so a recording *is* a script. A recording adds
 lines that are not events — its header, what the studio observed (robot turns,
 states, execution outcomes) and its final outcome; :func:`parse_script`
 checks their shape and skips them, so ``studio run RECORDING.jsonl`` plays the

@@ -23,8 +23,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from studio.formats.taskfile import TaughtTask, encode_value
 from studio.task.model import CONFIRMED, DROP, ORDER, Arm, Gripper, Param
-from studio.task.taskfile import TaughtTask, encode_value
 
 #: The paper's short names, used as event names.
 EVENT: Mapping[Param, str] = {

@@ -13,8 +13,8 @@ The session itself only routes. Its parts, each one concern:
 - :class:`studio.dialogue.params.ParameterBuilder`: understood words (and their
   gesture) as the task model's parameters, pure;
 - :class:`studio.dialogue.teaching.Teaching`: the task state, its transitions and replies;
-- :class:`studio.executor.Executor`: the execution on the robot cell;
-- :class:`studio.dialogue.world_queries.WorldQueries`: where things are, what a gesture designates.
+- :class:`studio.execution.executor.Executor`: the execution on the robot cell;
+- :class:`studio.world.queries.WorldQueries`: where things are, what a gesture designates.
 
 The robot cell (arm, gripper, world model) is an argument: the command-line
 entry points build it (pybullet, the kinematic arm, a remote robot); the
@@ -38,20 +38,21 @@ from studio.dialogue.params import ParameterBuilder
 from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript, Turn
-from studio.dialogue.world_queries import WorldQueries, twin_of
-from studio.documents import SessionDocuments
-from studio.executor import Executor
+from studio.engine.documents import SessionDocuments
+from studio.execution.executor import Executor
+from studio.execution.free_moves import guided_pose_hits
+from studio.execution.preview import Preview
+from studio.execution.skill import Execution
+from studio.formats.autosave import Autosaved, read_autosave, usable_memory, write_autosave
+from studio.formats.script import Event
+from studio.formats.taskfile import Modality, TaskFileError, task_from_json
 from studio.motion.planner import the
 from studio.pose import Pose
-from studio.preview import Preview
 from studio.robot import Cell, RobotState, RobotUnavailable
 from studio.scene import Scene
 from studio.task import model
-from studio.task.autosave import Autosaved, read_autosave, usable_memory, write_autosave
 from studio.task.model import Param
-from studio.task.plan import Execution, guided_pose_hits
-from studio.task.script import Event
-from studio.task.taskfile import Modality, TaskFileError, task_from_json
+from studio.world.queries import WorldQueries, twin_of
 
 __all__ = ["FusionWindow", "Session", "Turn"]
 
@@ -371,7 +372,7 @@ class Session:
         write_autosave(path, self.docs.autosaved(), self.scene)
 
     def load_autosave(self, path: str | Path) -> None:
-        """Resume what was taught; :class:`studio.task.autosave.AutosaveError` if the file is not one."""
+        """Resume what was taught; :class:`studio.formats.autosave.AutosaveError` if the file is not one."""
         self.resume(read_autosave(path, self.scene))
 
     def resume(self, saved: Autosaved) -> None:

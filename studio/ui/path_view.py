@@ -1,7 +1,7 @@
 """The previewed plan in the 3D view: a line along the TCP's path and a translucent ghost arm
 stepping through it, shown before anything moves ("show me", the Preview button).
 
-Pure drawing: the plan itself is :mod:`studio.preview`'s, read from the session's snapshot.
+Pure drawing: the plan itself is :mod:`studio.execution.preview`'s, read from the session's snapshot.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numpy as np
 import viser
 from viser.extras import ViserUrdf
 
-from studio.preview import Preview
+from studio.execution.preview import Preview
 from studio.scene import Scene
 
 LINE_COLOR = (0.1, 0.55, 1.0)

@@ -9,7 +9,7 @@ order, the person's inputs exactly as ``studio run`` reads them (``say``,
 *notes* of what the studio observed (``robot`` turns, ``observed`` dialogue
 states and taught parameters, ``executed`` outcomes), and, when the session
 ends cleanly, an ``outcome`` line. The script parser
-(:mod:`studio.task.script`) skips the notes, so a recording replays as it is.
+(:mod:`studio.formats.script`) skips the notes, so a recording replays as it is.
 
 :class:`Recorder` writes it without holding anybody up: callers hand it a line
 (a dict) and return; one writer thread encodes, appends and flushes each line,
@@ -29,7 +29,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from studio.task.script import NOTE_KEYS, Event, ScriptError, load_line, parse_line
+from studio.formats.script import NOTE_KEYS, Event, ScriptError, load_line, parse_line
 
 log = logging.getLogger(__name__)
 

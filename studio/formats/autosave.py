@@ -22,10 +22,10 @@ from pathlib import Path
 from typing import Any
 
 from studio import jsonio, schemas
+from studio.formats.taskfile import Provenance, SurfacePoint, decode_value, encode_value
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Param
-from studio.task.taskfile import Provenance, SurfacePoint, decode_value, encode_value
 
 FORMAT = "teachin-autosave/1"
 _LEGACY_KEYS = frozenset(("memory", "provenance", "completed_tasks"))

@@ -15,14 +15,14 @@ from studio.dialogue.params import ParameterBuilder
 from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
-from studio.dialogue.world_queries import WorldQueries, twin_of
-from studio.executor import Executor
+from studio.execution.executor import Executor
+from studio.formats.autosave import Autosaved, KeptMove
+from studio.formats.taskfile import TaughtTask, encode_value
 from studio.pose import DOWN_WXYZ, Pose
 from studio.scene import Scene
 from studio.task import model
-from studio.task.autosave import Autosaved, KeptMove
 from studio.task.model import Param
-from studio.task.taskfile import TaughtTask, encode_value
+from studio.world.queries import WorldQueries, twin_of
 
 PARAM_NAMES = tuple(p.value for p in model.ORDER)
 
@@ -95,7 +95,7 @@ class SessionDocuments:
         return None if task is None else task.to_json()
 
     def export_statechart_json(self) -> dict[str, Any] | None:
-        from studio.task.statechart import task_chart
+        from studio.formats.statechart import task_chart
 
         task = self.taught_task()
         return None if task is None else task_chart(task)

@@ -2,7 +2,7 @@
 
 "show me" (and the Preview button) need the path the arm *will* take: the same grasp
 choice, the same straight-or-planned decisions, the same planned joint paths. So the
-preview runs the very :class:`studio.task.plan.Execution` on a kinematic twin of the cell
+preview runs the very :class:`studio.execution.skill.Execution` on a kinematic twin of the cell
 (the ideal arm of :mod:`studio.kinematic`, started at the real arm's joints, the twins
 where the real world model has them now) and records the joints it passes. ``Run`` then
 hands the preview to the real execution, which follows its planned paths as long as the
@@ -15,12 +15,13 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, Outcome
 from studio.kinematic import kinematic_cell
 from studio.motion.planner import JointPath
 from studio.pose import Pose, Vec3
 from studio.robot import Cell, Joints
 from studio.scene import Scene, Twin
-from studio.task.plan import Execution, Outcome, PickPlace
 
 #: Robot seconds between the recorded joint vectors (the ghost arm's steps).
 SAMPLE_PERIOD = 0.05

@@ -1,11 +1,11 @@
 """The motion segments of a taught task, as a real UR-10 program performs them.
 
 The segments are computed once, at export time, with the studio's own planning
-(:func:`studio.task.plan.plan_waypoints`) and the same joint-space and straight-line
+(:func:`studio.execution.skill.plan_waypoints`) and the same joint-space and straight-line
 IK the simulated arm follows (:mod:`studio.motion.trajectory`), from the arm's start
 joints: the joint targets are the ones the studio's execution reaches, so a real arm
 does not flip configuration where the simulation did not. They mirror the order of
-:class:`studio.task.plan.Execution` (Pre, G, F, Post, D, R) one for one, with one
+:class:`studio.execution.skill.Execution` (Pre, G, F, Post, D, R) one for one, with one
 difference a real program needs: a *place* lowers to the planned resting pose
 (2 mm above contact) instead of the studio's guarded move until contact.
 
@@ -18,12 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from studio.execution.placement import RETREAT, PickPlace, PlanError, plan_waypoints
 from studio.motion.trajectory import joint_waypoints, linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Joints
 from studio.scene import Scene
-from studio.task.plan import PERSON, RETREAT, PickPlace, PlanError, plan_waypoints
 from studio.ur10.kinematics import LOWER, UPPER, UR10Kinematics
+from studio.world.places import PERSON
 
 #: Speed fractions of the studio's own execution, per kind of motion (its Commands' ``speed``).
 APPROACH_SPEED = 0.5

@@ -15,15 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from studio.dialogue.pointing import PointingResult, resolve_ray
+from studio.formats.taskfile import SurfacePoint
 from studio.geometry import in_box, support_height, underside
 from studio.grasp import default_grasp
 from studio.pose import Pose, is_vector, vec3
 from studio.robot import WorldModel
 from studio.scene import Scene
 from studio.task import model
-from studio.task.plan import PERSON, handover_point, spot_beside
-from studio.task.taskfile import SurfacePoint
+from studio.world.places import PERSON, handover_point, spot_beside
+from studio.world.pointing import PointingResult, resolve_ray
 
 GUIDE_NEAR = 0.04  # the TCP this close to an object's grasp point counts as "guided onto it"
 #: How far above a destination's top the TCP may be and still be "over" it.

@@ -1,6 +1,6 @@
 """Carrying out the taught task on the cell, with the task model following step by step.
 
-:class:`Executor` starts an :class:`studio.task.plan.Execution` from the taught
+:class:`Executor` starts an :class:`studio.execution.skill.Execution` from the taught
 values, lets the model take exactly the transition each completed step names
 (Pre, G, F, Post, D, R: a mismatch raises :class:`ExecutionMismatch`, it is a bug),
 and turns the outcome into the model's Done, its Drop bad state, or back to
@@ -16,16 +16,18 @@ from typing import Any
 from studio.dialogue import replies
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript
-from studio.dialogue.world_queries import WorldQueries
+from studio.execution.free_moves import free_move_command
+from studio.execution.placement import PickPlace, pick_place_of
+from studio.execution.preview import Preview, execution_of, preview_task
+from studio.execution.skill import Execution, Outcome
 from studio.grasp import fits_in
 from studio.pose import DOWN_WXYZ, Pose
-from studio.preview import Preview, execution_of, preview_task
 from studio.robot import Cell, Command
 from studio.scene import Scene
 from studio.task import model
 from studio.task.model import Param
-from studio.task.plan import Execution, Outcome, PickPlace, free_move_command, pick_place_of
 from studio.ur10.model import HOME_JOINTS
+from studio.world.queries import WorldQueries
 
 HOVER = 0.15  # metres above a candidate's top while asking to confirm it
 
