@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from studio.engine.session import Session
+from studio.kinematic import kinematic_cell
 from studio.robot import Command
 from studio.scene import load_scene
 from studio.sim.robot import sim_cell
@@ -28,7 +29,7 @@ TURNS = [
 
 def main(n: int = 1000, seed: int = 0) -> None:
     scene = load_scene()
-    session = Session(scene, sim_cell(scene))
+    session = Session(scene, sim_cell(scene), ghost_cell=kinematic_cell)
     rng = random.Random(seed)
     turn_times, nlu_times = [], []
     for i in range(n):

@@ -45,7 +45,7 @@ def per_event(folder: Path, rounds: int = 20) -> dict[str, list[float]]:
     sync_file = (folder / "sync.jsonl").open("a", encoding="utf-8")
     for r in range(rounds):
         for path in RECORDINGS:
-            session = Session(scene, kinematic_cell(scene))
+            session = Session(scene, kinematic_cell(scene), ghost_cell=kinematic_cell)
             rec = SessionRecorder(
                 session, Recorder(folder / f"r{r}", header(scene.name, "", None, "0", "kinematic"))
             )

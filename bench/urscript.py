@@ -97,7 +97,9 @@ def main(repeats: int = 5) -> None:
     exports, checks = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        text = export_urscript(taught, scene, ExportOptions(), TASK.name, __version__)
+        text = export_urscript(
+            taught, scene, ExportOptions(), TASK.name, __version__, ideal_cell=kinematic_cell
+        )
         exports.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         assert dry_run_in_sim(text, scene).status == "success"

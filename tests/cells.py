@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from studio.engine.session import Session
+from studio.kinematic import kinematic_cell
 from studio.robot import Cell
 from studio.scene import Scene
 
@@ -19,7 +20,7 @@ def new_cell(scene: Scene, backend: str = "sim") -> Cell:
 
 
 def new_session(scene: Scene, backend: str = "kinematic") -> Session:
-    return Session(scene, new_cell(scene, backend))
+    return Session(scene, new_cell(scene, backend), ghost_cell=kinematic_cell)
 
 
 def settle(s: Session, limit: float = 120.0) -> None:

@@ -30,7 +30,7 @@ def test_a_session_on_the_kinematic_arm_never_loads_pybullet() -> None:
         "from studio.kinematic import kinematic_cell\n"
         "from studio.engine.session import Session\n"
         "scene = load_scene()\n"
-        "s = Session(scene, kinematic_cell(scene))\n"
+        "s = Session(scene, kinematic_cell(scene), ghost_cell=kinematic_cell)\n"
         "def settle():\n"
         "    for _ in range(90): s.advance(1 / 30)\n"
         "s.say('pick the red cube and put it in the box'); settle()\n"

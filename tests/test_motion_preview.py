@@ -9,6 +9,7 @@ import pytest
 from studio.execution.placement import PickPlace
 from studio.execution.preview import CHANGED, execution_of, preview_task
 from studio.execution.skill import run_blocking
+from studio.kinematic import kinematic_cell
 from studio.paths import SCENES_DIR
 from studio.pose import Pose
 from studio.scene import load_scene
@@ -28,7 +29,7 @@ def sim():
 def test_a_preview_moves_nothing_and_shows_the_planned_way(sim):
     scene, cell = sim.scene, sim.cell
     q, cube = cell.arm.state().joints, cell.world.pose_of("cube").position
-    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "cube", "bin"))
+    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "cube", "bin"), kinematic_cell)
     assert pv.outcome.status == "success", pv.outcome.message
     assert pv.planned and all(p.planned for p in pv.planned)
     assert len(pv.tcp) > 100 and len(pv.tcp) == len(pv.joints)
@@ -41,7 +42,7 @@ def test_a_preview_moves_nothing_and_shows_the_planned_way(sim):
 
 def test_run_follows_what_was_previewed(sim):
     scene, cell = sim.scene, sim.cell
-    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "bottle", "bin"))
+    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "bottle", "bin"), kinematic_cell)
     ex = execution_of(cell, scene, pv)
     out = run_blocking(cell, ex)
     assert out.status == "success", out.message
@@ -54,7 +55,7 @@ def test_run_follows_what_was_previewed(sim):
 
 def test_run_plans_again_and_says_so_when_something_moved(sim):
     scene, cell = sim.scene, sim.cell
-    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "cube", "bin"))
+    pv = preview_task(cell, scene, PickPlace.with_defaults(scene, "cube", "bin"), kinematic_cell)
     p = cell.world.pose_of("cube").position
     sim.world.place_twin("cube", Pose((p[0] - 0.03, p[1] + 0.02, p[2])))
     ex = execution_of(cell, scene, pv)

@@ -10,6 +10,7 @@ from test_mqtt import robot_process, stop_process
 
 from studio.cli.run import parse_script, play
 from studio.engine.session import Session
+from studio.kinematic import kinematic_cell
 from studio.remote.broker import Broker
 from studio.remote.client import connect_robot
 from studio.scene import load_scene
@@ -21,7 +22,9 @@ SESSIONS = Path(__file__).parent / "data" / "sessions"
 
 def remote_session(broker: Broker, cell: str) -> Session:
     scene = load_scene()
-    return Session(scene, connect_robot(broker.url, cell, scene, timeout=30).cell)
+    return Session(
+        scene, connect_robot(broker.url, cell, scene, timeout=30).cell, ghost_cell=kinematic_cell
+    )
 
 
 def test_scripted_teach_and_run_passes_unchanged_over_mqtt(broker):

@@ -13,6 +13,7 @@ import time
 import paho.mqtt.client as mqtt
 import pytest
 
+from studio.kinematic import kinematic_cell
 from studio.remote.broker import terminate
 from studio.remote.protocol import Topics
 
@@ -87,7 +88,11 @@ def test_a_broker_restart_mid_task_does_not_abort_the_execution(broker):
     session = None
     try:
         scene = load_scene()
-        session = Session(scene, connect_robot(broker.url, "restart", scene, timeout=30).cell)
+        session = Session(
+            scene,
+            connect_robot(broker.url, "restart", scene, timeout=30).cell,
+            ghost_cell=kinematic_cell,
+        )
         play(session, parse_script("\n".join(json.dumps(x) for x in SCRIPT[:3])))
         assert session.dialogue_state == "Execute"
         session.say("go")

@@ -21,6 +21,7 @@ from studio.cli.run import parse_script, play
 from studio.engine.session import Session
 from studio.execution.placement import PickPlace
 from studio.execution.skill import Execution, run_blocking
+from studio.kinematic import kinematic_cell
 from studio.paths import ROOT
 from studio.robot import Command, run_to_completion
 from studio.rtde.robot import CONTROL_TICK, RtdeRobot
@@ -57,7 +58,9 @@ def test_the_interfaces_come_from_the_factory_and_the_cell_is_configured(ctl):
 def test_the_scripted_sessions_pass_through_the_standin(script):
     spec = json.loads(script.with_suffix(".expected.json").read_text())
     ctl = StandInController(load_scene(ROOT / spec["scene"]))
-    played_as_expected(Session(ctl.scene, session_robot(ctl).cell), script, spec)
+    played_as_expected(
+        Session(ctl.scene, session_robot(ctl).cell, ghost_cell=kinematic_cell), script, spec
+    )
     if not URSIM and (spec["expect"].get("execution") or {}).get("status") == "success":
         assert ctl.named("moveJ") and ctl.named("moveL")  # it really went through ur-rtde
         assert ctl.named("setToolDigitalOut")
@@ -91,7 +94,7 @@ def test_stop_sends_stopj_within_one_control_tick(ctl):
 def test_the_studios_stop_button_stops_the_arm_in_the_same_tick(scene):
     """Session.stop (the browser's Stop, a scripted "stop") mid-execution: stopJ/stopL at once."""
     ctl = StandInController(scene)
-    session = Session(scene, rtde_robot(ctl).cell)
+    session = Session(scene, rtde_robot(ctl).cell, ghost_cell=kinematic_cell)
     events = parse_script(
         (ROOT / "tests" / "data" / "sessions" / "paper_sentence.jsonl").read_text()
     )
@@ -123,7 +126,7 @@ def test_stop_during_a_straight_move_sends_stopl(ctl):
 
 def test_a_protective_stop_is_said_in_the_dialogue_the_task_is_kept_and_go_carries_on(scene):
     ctl = StandInController(scene)
-    session = Session(scene, rtde_robot(ctl).cell)
+    session = Session(scene, rtde_robot(ctl).cell, ghost_cell=kinematic_cell)
     script = (ROOT / "tests" / "data" / "sessions" / "paper_sentence.jsonl").read_text()
     events = parse_script(script)
     play(session, events[:-1])  # taught and confirmed; "go" not said yet
@@ -183,7 +186,7 @@ def test_rejected_joints_are_never_sent(ctl):
 def test_a_lost_connection_is_the_robot_offline_path(scene):
     ctl = StandInController(scene)
     robot = rtde_robot(ctl)
-    session = Session(scene, robot.cell)
+    session = Session(scene, robot.cell, ghost_cell=kinematic_cell)
     events = parse_script(
         (ROOT / "tests" / "data" / "sessions" / "paper_sentence.jsonl").read_text()
     )

@@ -9,6 +9,7 @@ from cells import new_session, robot_lines, settle
 
 from studio.cli.run import parse_script, play
 from studio.engine.session import Session
+from studio.kinematic import kinematic_cell
 from studio.pose import DOWN_WXYZ, Pose
 from studio.robot import Command
 from studio.task.model import Arm, Gripper, Param
@@ -155,7 +156,7 @@ def test_drop_mid_transport_goes_to_drop_state_and_recovers(scene):
     from studio.sim.robot import SimRobot
 
     robot = SimRobot(scene)
-    session = Session(scene, robot.cell)
+    session = Session(scene, robot.cell, ghost_cell=kinematic_cell)
     session.say("pick the red cube and put it in the box")
     settle(session)
     session.confirm(True)

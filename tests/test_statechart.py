@@ -10,10 +10,10 @@ import jsonschema
 import pytest
 
 from studio.cli import main
+from studio.formats.statechart import model_chart, task_chart
 from studio.formats.taskfile import Modality, Provenance, TaughtTask, descriptor_defaults, save_task
 from studio.scene import Scene, load_scene
 from studio.task.model import Param, from_memory
-from studio.formats.statechart import model_chart, task_chart
 
 #: The part of XState's machine config the charts use: what a visualiser needs to open them.
 XSTATE_SHAPE: dict[str, Any] = {

@@ -54,7 +54,9 @@ def paper_script(gripper: str = "robotiq") -> str:
     task = load_task(PAPER_TASK)
     scene = load_scene()
     options = ExportOptions(gripper=gripper)  # type: ignore[arg-type]
-    return export_urscript(task, scene, options, PAPER_TASK.name, __version__, GOLDEN_DATE)
+    return export_urscript(
+        task, scene, options, PAPER_TASK.name, __version__, GOLDEN_DATE, ideal_cell=kinematic_cell
+    )
 
 
 def studio(*args: str) -> subprocess.CompletedProcess[str]:
@@ -104,7 +106,7 @@ def test_the_program_reads_as_a_ur_programmer_expects(gripper, present, absent):
     assert lines[-3:] == ["end", "", "studio_task()"]  # def ... end, then the one call
     assert f"set_tcp(p[0, 0, {TCP_OFFSET:g}, 0, 0, 0])" in text
     assert text.count("set_payload(") == 3  # empty, holding, empty again
-    program = task_program(load_task(PAPER_TASK), load_scene())
+    program = task_program(load_task(PAPER_TASK), load_scene(), kinematic_cell)
     movej = [ln for ln in lines if ln.strip().startswith("movej(")]
     movel = [ln for ln in lines if ln.strip().startswith("movel(")]
     assert len(movej) == sum(isinstance(m, JointMove) for m in program.motions) == 2
@@ -197,7 +199,7 @@ def test_a_straight_segment_whose_ik_fails_is_refused(write_scene):
         task = task_from_json(json.loads(PAPER_TASK.read_text()), scene)
     task = type(task)(scene.name, scene.content_hash, task.values, task.provenance)
     with pytest.raises(ProgramError, match="carry|on the way"):
-        task_program(task, scene)
+        task_program(task, scene, kinematic_cell)
 
 
 def test_a_bad_speed_is_refused(tmp_path):
@@ -323,7 +325,9 @@ def test_every_successful_session_exports_and_dry_runs_to_success(script):
     finally:
         session.cell.close()
     taught = task_from_json(doc, scene)
-    text = export_urscript(taught, scene, ExportOptions(), script.stem, __version__)
+    text = export_urscript(
+        taught, scene, ExportOptions(), script.stem, __version__, ideal_cell=kinematic_cell
+    )
     cell = new_cell(scene, "sim")
     try:
         cell.advance(0.5)
@@ -361,7 +365,9 @@ def test_a_hand_over_waits_for_the_input_or_the_timeout():
     finally:
         session.cell.close()
     options = ExportOptions(handover_input=3, handover_timeout=12)
-    text = export_urscript(taught, scene, options, "handover", __version__)
+    text = export_urscript(
+        taught, scene, options, "handover", __version__, ideal_cell=kinematic_cell
+    )
     assert "while not get_standard_digital_in(3) and waited < 12:" in text
     seconds = {}
     for person_ready in (True, False):

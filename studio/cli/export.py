@@ -120,7 +120,11 @@ def run(args: argparse.Namespace) -> int:
         gripper_mass=args.gripper_mass,
     )
     try:
-        text = export_urscript(task, scene, options, Path(args.task).name, __version__)
+        from studio.kinematic import kinematic_cell
+
+        text = export_urscript(
+            task, scene, options, Path(args.task).name, __version__, ideal_cell=kinematic_cell
+        )
     except ProgramError as exc:
         return fail("export", f"{args.task}: not exported: {exc}")
     outcome = dry_run_in_sim(text, scene)

@@ -140,13 +140,14 @@ def run(args: argparse.Namespace) -> int:
     except CellError as exc:
         return fail("run", str(exc))
     from studio.engine.session import Session
+    from studio.kinematic import kinematic_cell
 
     try:
         outputs = {k: Output(v) for k, v in (("result", args.result), ("export", args.export)) if v}
     except OSError as exc:
         cell.close()
         return fail("run", str(exc))
-    session = Session(scene, cell)
+    session = Session(scene, cell, ghost_cell=kinematic_cell)
     try:
         if recorded is not None and recorded.get("resumed") is not None:
             _resume(session, recorded["resumed"])

@@ -324,10 +324,11 @@ def serve(
 
     from studio.engine.session import Session
     from studio.formats.autosave import AutosaveError
+    from studio.kinematic import kinematic_cell
     from studio.ui.modes import build_studio
     from studio.ui.origin_guard import guarding
 
-    session = Session(scene, cell)
+    session = Session(scene, cell, ghost_cell=kinematic_cell)
     try:
         claimed = claim_autosave(autosave, scene)
         if claimed.resume:

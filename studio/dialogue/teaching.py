@@ -1,15 +1,15 @@
 """Teaching one task: the paper's dialogue (Request, Confirm) over the pure task model.
 
-:class:`Teaching` holds the task state S = (S_a, S_g, S_m) and who taught each value
-(provenance), gives the model the parameters an input carried, and turns the
-model's effects into replies and hover motions. It knows no modality beyond the
+:class:`Teaching` sends the task machine (:class:`studio.task.machine.TaskMachine`, the one
+writer of S = (S_a, S_g, S_m)) the parameters an input carried and the answers to Confirm,
+keeps who taught each value (provenance), and turns the model's effects into replies and
+hover motions. It knows no modality beyond the
 tag on each parameter and no robot beyond the ``hover`` callback it is given.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import replace
 from typing import Any
 
 from studio.dialogue import replies
@@ -21,6 +21,7 @@ from studio.formats.taskfile import Modality, Provenance, TaughtTask, descriptor
 from studio.pose import Pose
 from studio.scene import Scene
 from studio.task import model
+from studio.task.machine import TaskMachine
 from studio.task.model import Approach, Param, Ready, Refused, Request
 from studio.world.queries import WorldQueries
 
@@ -38,17 +39,22 @@ class Teaching:
         where: WorldQueries,
         hover: Hover,
         clock: Callable[[], float],
+        machine: TaskMachine | None = None,
     ) -> None:
         self.scene, self.log, self.where, self._hover, self._clock = scene, log, where, hover, clock
         self.defaults = descriptor_defaults(scene)
-        self.state = model.reset(self.defaults)
+        #: the one writer of the task state; teaching sends it events and reads it
+        self.machine = machine if machine is not None else TaskMachine(self.defaults)
         self.provenance: dict[Param, Provenance] = {}
         #: the modality each parameter came by, kept until its value lands in S_m
         self._prov_hint: dict[Param, Modality] = {}
         self.confirmations = 0
         self.completed_tasks: list[dict[str, Any]] = []
-        #: the last request follows a drop (the reply says so)
-        self.after_drop = False
+
+    @property
+    def state(self) -> model.TaskState:
+        """The task state, as the task machine has it (read-only here)."""
+        return self.machine.state
 
     # ----- the model's transitions ------------------------------------------------------------
     def give(
@@ -59,7 +65,7 @@ class Teaching:
         guided: bool = False,
     ) -> None:
         before = self.state
-        self.state, effects = model.give(self.state, params, guided=guided)
+        effects = self.machine.taught(params, guided=guided)
         self._note_provenance(before, params, modality, modalities)
         if not effects and not guided:
             self.log.say(self.acknowledge(params))
@@ -80,7 +86,7 @@ class Teaching:
             return
         self.confirmations += 1
         before = self.state
-        self.state, effects = model.answer(self.state, yes, extra or None)
+        effects = self.machine.answered(yes, extra)
         modalities = dict(extra_modalities or {})
         if yes:  # the value was taught by whatever proposed it; Yes only accepted it
             modalities.setdefault(c.param, self._prov_hint.get(c.param, Modality.CONFIRMATION))
@@ -92,7 +98,7 @@ class Teaching:
         box for its second move, the cubes of "all the cubes"), accept it without asking again."""
         while self.state.candidate is not None and _twin(self.state.candidate.value) in known:
             c = self.state.candidate
-            self.state, effects = model.answer(self.state, True, None)
+            effects = self.machine.answered(True)
             hint = {c.param: self._prov_hint.get(c.param, Modality.CONFIRMATION)}
             self._note_provenance(self.state, {c.param: c.value}, Modality.CONFIRMATION, hint)
             self.react(effects, prefix=f"I know {replies.describe(self.scene, c.value)} already. ")
@@ -106,7 +112,7 @@ class Teaching:
                 self.log.say(prefix + replies.confirm_question(self.scene, e.param.value, e.value))
                 self._hover(e.param, e.value)
             elif isinstance(e, Request):
-                self.log.say(prefix + replies.request(e.param.value, self.after_drop))
+                self.log.say(prefix + replies.request(e.param.value, self.machine.after_drop))
             elif isinstance(e, Ready):
                 self.log.say(prefix + replies.ready(self.scene, self.memory_names()))
             elif isinstance(e, Refused):
@@ -150,11 +156,9 @@ class Teaching:
         if before.phase is model.Phase.DONE:
             self.log.say("That task is done; tell me the next one, or say 'start over'.")
             return
-        target = model.undo(before)
-        if target is before or target == before or target.phase is not model.Phase.TEACH:
+        if not self.machine.undone():
             self.log.say("There's nothing to undo.")
             return
-        self.state = target
         for p in list(self.provenance):
             if p not in self.state.memory:
                 del self.provenance[p]
@@ -171,13 +175,13 @@ class Teaching:
         self.start_over()
 
     def start_over(self) -> None:
-        self.state = model.reset(self.defaults)
+        self.machine.reset()
         self.provenance.clear()
         self._prov_hint.clear()
 
     def resume(self, state: model.TaskState, provenance: Mapping[Param, Provenance]) -> None:
         """Take over a task from a file or an autosave."""
-        self.state = state
+        self.machine.resume(state)
         self.provenance = dict(provenance)
         self._prov_hint.clear()
 
@@ -220,7 +224,7 @@ class Teaching:
                 continue
             self.log.say(f"Got it: {replies.describe(self.scene, target)} (guided).")
             if c is not None:
-                self.state = replace(self.state, candidate=None, arm=model.Arm.P_c)
+                self.machine.candidate_guided()
             self.give({param: target}, {param: Modality.GUIDING}, Modality.GUIDING, guided=True)
             return
 

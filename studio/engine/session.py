@@ -41,7 +41,7 @@ from studio.dialogue.transcript import Transcript, Turn
 from studio.engine.documents import SessionDocuments
 from studio.execution.executor import Executor
 from studio.execution.free_moves import guided_pose_hits
-from studio.execution.preview import Preview
+from studio.execution.preview import CellFactory, Preview
 from studio.execution.skill import Execution
 from studio.formats.autosave import Autosaved, read_autosave, usable_memory, write_autosave
 from studio.formats.script import Event
@@ -78,8 +78,18 @@ def _robot_guard(method: Callable[..., _R]) -> Callable[..., _R | None]:
 class Session:
     """A teaching session in one scene, with one robot cell."""
 
-    def __init__(self, scene: Scene, cell: Cell, window: FusionWindow | None = None) -> None:
-        self.scene, self.cell = scene, cell
+    def __init__(
+        self,
+        scene: Scene,
+        cell: Cell,
+        *,
+        ghost_cell: CellFactory,
+        window: FusionWindow | None = None,
+    ) -> None:
+        """``ghost_cell`` builds the ideal arm Preview and the URScript export plan on (the
+        front end chooses it, :func:`studio.kinematic.kinematic_cell`: the engine imports no
+        back end)."""
+        self.scene, self.cell, self.ghost_cell = scene, cell, ghost_cell
         self.clock = 0.0
         self.lock = threading.RLock()
         self.language = LanguageModel(scene)
@@ -90,7 +100,9 @@ class Session:
         self.teaching = Teaching(
             scene, self.log, self.where, lambda p, v: self.executor.hover(p, v), lambda: self.clock
         )
-        self.executor = Executor(scene, cell, self.teaching, self.log, self.where)
+        self.executor = Executor(
+            scene, cell, self.teaching.machine, _Narration(self), self.where, ghost_cell
+        )
         self.program = ProgramTeaching(scene, self.teaching, self.log)
         actions = EngineActions(
             start=self._execute,
@@ -214,7 +226,6 @@ class Session:
         self.program.forget()
         self.fusion.clear()
         self.executor.outcome = None
-        self.teaching.after_drop = False
         held = self.executor.release_and_go_home()
         let_go = (
             ""
@@ -408,6 +419,28 @@ class Session:
     def _new_task(self) -> None:
         self.teaching.new_task()
         self.executor.outcome = None
+
+
+class _Narration:
+    """The executor's news, worded by the dialogue and put in the session's transcript."""
+
+    def __init__(self, session: Session) -> None:
+        self._s = session
+
+    def say(self, text: str) -> None:
+        self._s.log.say(text)
+
+    def changed(self) -> None:
+        self._s.log.changed()
+
+    def describe(self, twin: str) -> str:
+        return replies.describe(self._s.scene, twin)
+
+    def next_question(self) -> str:
+        return self._s.teaching.next_question()
+
+    def recovered(self, effects: tuple[Any, ...]) -> None:
+        self._s.teaching.react(effects)
 
 
 def _clean_text(text: Any) -> str:

@@ -1,54 +1,70 @@
 """Carrying out the taught task on the cell, with the task model following step by step.
 
 :class:`Executor` starts an :class:`studio.execution.skill.Execution` from the taught
-values, lets the model take exactly the transition each completed step names
-(Pre, G, F, Post, D, R: a mismatch raises :class:`ExecutionMismatch`, it is a bug),
-and turns the outcome into the model's Done, its Drop bad state, or back to
-teaching with everything kept. It also makes the hover motions while Confirm
-asks, and says so when the robot goes offline.
+values and reports each completed step to the task machine (the one owner of the task
+state), which takes exactly the transition the step names (Pre, G, F, Post, D, R; a
+mismatch is a bug and raises). The outcome becomes the machine's Done, its Drop bad
+state, or back to teaching with everything kept. It also makes the hover motions while
+Confirm asks, and says so when the robot goes offline.
+
+It knows no dialogue: what it has to say goes to a :class:`Narrator` the engine hands
+it, which words it (``studio.dialogue.replies``) and puts it in the transcript.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import Any
+from typing import Any, Protocol
 
-from studio.dialogue import replies
-from studio.dialogue.teaching import Teaching
-from studio.dialogue.transcript import Transcript
 from studio.execution.free_moves import free_move_command
 from studio.execution.placement import PickPlace, pick_place_of
-from studio.execution.preview import Preview, execution_of, preview_task
+from studio.execution.preview import CellFactory, Preview, execution_of, preview_task
 from studio.execution.skill import Execution, Outcome
 from studio.grasp import fits_in
 from studio.pose import DOWN_WXYZ, Pose
 from studio.robot import Cell, Command
 from studio.scene import Scene
 from studio.task import model
+from studio.task.machine import ExecutionMismatch, TaskMachine
 from studio.task.model import Param
 from studio.ur10.model import HOME_JOINTS
 from studio.world.queries import WorldQueries
 
 HOVER = 0.15  # metres above a candidate's top while asking to confirm it
 
+__all__ = ["Executor", "ExecutionMismatch", "Narrator"]
 
-class ExecutionMismatch(RuntimeError):
-    """The executor carried out a step the task model did not expect next (a bug, never input)."""
+
+class Narrator(Protocol):
+    """Where the executor's news goes: the engine's transcript, worded by the dialogue."""
+
+    def say(self, text: str) -> None: ...
+    def changed(self) -> None: ...
+    def describe(self, twin: str) -> str: ...
+    def next_question(self) -> str: ...
+    def recovered(self, effects: tuple[Any, ...]) -> None: ...
 
 
 class Executor:
     """The one execution at a time of a session, and the arm motions teaching asks for."""
 
     def __init__(
-        self, scene: Scene, cell: Cell, teaching: Teaching, log: Transcript, where: WorldQueries
+        self,
+        scene: Scene,
+        cell: Cell,
+        machine: TaskMachine,
+        narrator: Narrator,
+        where: WorldQueries,
+        ghost_cell: CellFactory,
     ) -> None:
-        self.scene, self.cell, self.teaching, self.log, self.where = (
+        self.scene, self.cell, self.machine, self.log, self.where = (
             scene,
             cell,
-            teaching,
-            log,
+            machine,
+            narrator,
             where,
         )
+        #: builds the ideal arm a preview runs on (handed in: the engine imports no back end)
+        self.ghost_cell = ghost_cell
         self.execution: Execution | None = None
         #: the last "show me": what Run task then follows, while the task is the same
         self.preview: Preview | None = None
@@ -63,28 +79,26 @@ class Executor:
 
     # ----- execution ------------------------------------------------------------------------------
     def start(self) -> None:
-        t = self.teaching
+        state = self.machine.state
         if self.execution is not None:
             self.log.say("I'm already on it.")
             return
-        if t.state.candidate is not None:
-            self.log.say("First, please answer: " + t.next_question())
+        if state.candidate is not None:
+            self.log.say("First, please answer: " + self.log.next_question())
             return
-        if not model.ready(t.state):
-            self.log.say("I can't start yet. " + t.next_question())
+        if not model.ready(state):
+            self.log.say("I can't start yet. " + self.log.next_question())
             return
-        task = pick_place_of(t.state, self.cell.world)
+        task = pick_place_of(state, self.cell.world)
         warning = self._fit_warning(task)
-        t.state, _ = model.execute(t.state)
+        self.machine.started()
         self.execution = self._execution_of(task)
         self.outcome = None
-        t.after_drop = False
         resuming = self.cell.gripper.state().held == task.object
         self.execution.start()
         if resuming:
             self.log.say(
-                warning
-                + f"I'm still holding {replies.describe(self.scene, task.object)}; carrying on."
+                warning + f"I'm still holding {self.log.describe(task.object)}; carrying on."
             )
         else:
             self.log.say(warning + self.execution.note + "Executing.")
@@ -100,14 +114,15 @@ class Executor:
 
     def show_plan(self) -> None:
         """ "show me" / Preview: plan the whole task and keep it for Run; nothing moves."""
-        t = self.teaching
+        state = self.machine.state
         if self.execution is not None:
             self.log.say("I'm already on it.")
             return
-        if not model.ready(t.state):
-            self.log.say("I can't plan it yet. " + t.next_question())
+        if not model.ready(state):
+            self.log.say("I can't plan it yet. " + self.log.next_question())
             return
-        pv = preview_task(self.cell, self.scene, pick_place_of(t.state, self.cell.world))
+        task = pick_place_of(state, self.cell.world)
+        pv = preview_task(self.cell, self.scene, task, self.ghost_cell)
         if pv.outcome.status != "success":
             self.preview = None
             self.log.say(f"{pv.outcome.message[:1].upper()}{pv.outcome.message[1:]}.")
@@ -134,37 +149,29 @@ class Executor:
 
     def _abandon(self, why: str) -> None:
         self.execution = None
-        self.teaching.state = back_to_teach(self.teaching.state)
+        self.machine.abandoned()
         self.outcome = {"status": "error", "message": why}
 
     def _on_step(self, p: Param) -> None:
-        """The robot carried out p: the model takes exactly that transition."""
-        t = self.teaching
-        expected = model.required(t.state)
-        if expected is not p:
-            raise ExecutionMismatch(
-                f"the robot carried out {p.name}, the task model expected {expected}"
-            )
-        t.state, _ = model.step(t.state)
+        """The robot carried out p: the task machine takes exactly that transition."""
+        self.machine.stepped(p)
         self.log.changed()
 
     def _finished(self, out: Outcome) -> None:
-        t = self.teaching
         self.execution = None
         self.outcome = out.to_json()
         if out.status == "success":
-            if model.required(t.state) is not None:
-                raise ExecutionMismatch(f"success with {model.required(t.state)} still to do")
-            t.state = replace(t.state, phase=model.Phase.DONE)
+            self.machine.succeeded()
             self.log.say(f"Done: {out.message.replace('_', ' ')}.")
-        elif out.status == "dropped" and t.state.gripper is model.Gripper.CLOSED:
-            t.state, _ = model.f_drop(t.state)
-            t.state, effects = model.f_recover(t.state)
-            t.after_drop = True
-            self.log.say(f"Oops, I dropped {replies.describe(self.scene, out.object)}.")
-            t.react(effects)
+            self.log.changed()
+            return
+        effects = self.machine.dropped() if out.status == "dropped" else None
+        if effects is not None:
+            self.log.say(f"Oops, I dropped {self.log.describe(out.object)}.")
+            self.log.recovered(effects)
         else:
-            t.state = back_to_teach(t.state)
+            if out.status != "dropped":
+                self.machine.abandoned()
             self.log.say(f"I couldn't do it: {out.message}.")
         self.log.changed()
 
@@ -178,10 +185,7 @@ class Executor:
         obj, box = self.scene.twin(task.object), self.scene.twin(dest)
         if fits_in(obj, box):
             return ""
-        what, where = (
-            replies.describe(self.scene, obj.id).capitalize(),
-            replies.describe(self.scene, dest),
-        )
+        what, where = self.log.describe(obj.id).capitalize(), self.log.describe(dest)
         return f"{what} may not fit in {where}; I'll try. "
 
     def release_and_go_home(self) -> str | None:
@@ -242,7 +246,7 @@ class Executor:
             self.log.changed()
         elif online and self.offline:
             self.offline = False
-            self.log.say("The robot is back online. " + self.teaching.next_question())
+            self.log.say("The robot is back online. " + self.log.next_question())
 
     def went_offline(self, why: str) -> None:
         """Stop what runs, keep every taught parameter, tell the person once."""
@@ -254,18 +258,6 @@ class Executor:
                 f"The robot is offline ({why}). Everything you taught is kept; I'll carry on when it is back."
             )
         self.log.changed()
-
-
-def back_to_teach(state: model.TaskState) -> model.TaskState:
-    """After a failed or stopped execution: keep everything taught, teach phase, arm unknown (P_1)."""
-    return replace(
-        state,
-        phase=model.Phase.TEACH,
-        done=tuple(p for p in model.ORDER if p in state.confirmed),
-        arm=model.Arm.P_1,
-        gripper=model.Gripper.OPEN,
-        candidate=None,
-    )
 
 
 def _same_task(a: PickPlace, b: PickPlace) -> bool:

@@ -3,7 +3,8 @@
 "show me" (and the Preview button) need the path the arm *will* take: the same grasp
 choice, the same straight-or-planned decisions, the same planned joint paths. So the
 preview runs the very :class:`studio.execution.skill.Execution` on a kinematic twin of the cell
-(the ideal arm of :mod:`studio.kinematic`, started at the real arm's joints, the twins
+(an ideal arm built by the cell factory the engine is handed, :func:`studio.kinematic.kinematic_cell`
+in every front end; started at the real arm's joints, the twins
 where the real world model has them now) and records the joints it passes. ``Run`` then
 hands the preview to the real execution, which follows its planned paths as long as the
 cell is as it was; if something moved since, it plans again and says so.
@@ -17,12 +18,13 @@ from dataclasses import dataclass, replace
 
 from studio.execution.placement import PickPlace
 from studio.execution.skill import Execution, Outcome
-from studio.kinematic import kinematic_cell
 from studio.motion.planner import JointPath
 from studio.pose import Pose, Vec3
 from studio.robot import Cell, Joints
 from studio.scene import Scene, Twin
 
+#: Builds an ideal cell of a scene: the arm a preview or dry run plays on (no physics).
+CellFactory = Callable[[Scene], Cell]
 #: Robot seconds between the recorded joint vectors (the ghost arm's steps).
 SAMPLE_PERIOD = 0.05
 #: A twin moved farther than this (metres) since the preview: the plan is redone.
@@ -47,11 +49,11 @@ class Preview:
         return all(math.dist(now[tid], p) <= MOVED for tid, p in self.world if tid in now)
 
 
-def preview_task(cell: Cell, scene: Scene, task: PickPlace) -> Preview:
+def preview_task(cell: Cell, scene: Scene, task: PickPlace, ghost_cell: CellFactory) -> Preview:
     """Play ``task`` on an ideal copy of ``cell`` as it is now; the real arm does not move."""
     world = tuple((t.id, cell.world.pose_of(t.id).position) for t in scene.twins)
     here = replace(scene, twins=tuple(_where_now(t, cell) for t in scene.twins))
-    ghost = kinematic_cell(here)
+    ghost = ghost_cell(here)
     ghost.arm.jog(cell.arm.state().joints)
     execution = Execution(ghost, here, task)
     joints: list[Joints] = []

@@ -33,7 +33,9 @@ from studio.robot import Joints
 from studio.ur10.kinematics import LOWER, UPPER, VELOCITY_LIMITS, UR10Kinematics, travel_time
 from studio.ur10.model import HOME_JOINTS
 
-#: Seconds RRT-Connect may search before the motion is declared impossible.
+#: CPU seconds (of the planning thread) a plan may take before the motion is declared
+#: impossible. CPU time, not wall time: on a loaded machine the same search gets the same
+#: budget, so whether a move plans does not depend on what else the machine is doing.
 PLAN_TIMEOUT = 2.0
 #: Longest edge RRT-Connect grows (rad): short edges are cheap to check in one batch.
 PLANNER_RANGE = 0.6
@@ -133,7 +135,7 @@ def plan_path(
         path = _via_hubs(model, q0, q1, timeout)
     seconds = time.perf_counter() - t0
     if path is None:
-        why = f"no collision-free path within {timeout:.1f} s around {the(blocked)}"
+        why = f"no collision-free path within {timeout:.1f} s of search around {the(blocked)}"
         return JointPath((), planned=True, blocked_by=blocked, seconds=seconds, reason=why)
     return JointPath(tuple(path), planned=True, blocked_by=blocked, seconds=seconds)
 
@@ -147,7 +149,7 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
     Where the roadmap has no way, RRT-Connect searches between what it does know: from
     every pose known reachable from the start to every pose known to reach the goal (out
     of a cabinet to the nearest hub, say, rather than all the way to the goal)."""
-    t0 = time.perf_counter()
+    c0 = time.thread_time()
     tuck_a, tuck_b = (q0[0], *TUCKED[1:]), (q1[0], *TUCKED[1:])
     for hubs in ([tuck_a, tuck_b], [tuck_a], [tuck_b]):  # the common case, in three segments
         if model.path_free([q0, *hubs, q1]):
@@ -160,7 +162,7 @@ def _via_hubs(model: CollisionModel, q0: Joints, q1: Joints, timeout: float) -> 
         nodes += _usable(model, q0, q1, _escapes(model.kin, q0, q1))
         route = _lazy_shortest_route(model, np.array(nodes), free, blocked)
     if route is None:
-        left = max(0.05, timeout - (time.perf_counter() - t0))
+        left = max(0.05, timeout - (time.thread_time() - c0))
         route = _bridged(model, np.array(nodes), free, left)
     return None if route is None else shortcut(model, route)
 
@@ -336,7 +338,11 @@ def _rrt_connect(
     planner = og.RRTConnect(si)
     planner.setRange(PLANNER_RANGE)
     setup.setPlanner(planner)
-    if not setup.solve(timeout) or not setup.haveExactSolutionPath():
+    deadline = time.thread_time() + timeout
+    done = ob.PlannerTerminationCondition(lambda: time.thread_time() > deadline)
+    solved = setup.solve(done)
+    del done  # the condition holds a Python callable: let it go before the setup does
+    if not solved or not setup.haveExactSolutionPath():
         return None
     found = setup.getSolutionPath()
     raw = [_joints(np.array(found.getState(k)[0:6])) for k in range(found.getStateCount())]

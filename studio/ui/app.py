@@ -380,7 +380,14 @@ class StudioApp:
         if task is None:
             return None
         scene = self.session.scene
-        text = export_urscript(task, scene, ExportOptions(), f"{scene.name}-task.json", __version__)
+        text = export_urscript(
+            task,
+            scene,
+            ExportOptions(),
+            f"{scene.name}-task.json",
+            __version__,
+            ideal_cell=self.session.ghost_cell,
+        )
         return text.encode()
 
     def import_file(self, client: viser.ClientHandle | None, content: bytes) -> None:

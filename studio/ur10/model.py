@@ -40,20 +40,42 @@ class RobotModelError(RuntimeError):
     """The robot's files cannot be found (example-robot-data missing or broken)."""
 
 
+ERD_SUBDIR = Path("cmeel.prefix") / "share" / "example-robot-data"
+
+
+def _installed_locations() -> list[Path]:
+    """Where pip put example-robot-data's files, read from the distribution's own record.
+
+    The package installs its robots under ``cmeel.prefix/share/`` beside (or, as data,
+    outside) site-packages, so neither ``import`` nor ``site.getsitepackages()`` finds them
+    in every environment: a venv that reaches another one's packages through a ``.pth``
+    sees the distribution on ``sys.path`` but not in its own site folders. The record
+    says where the files are wherever the distribution was found.
+    """
+    import importlib.metadata as md
+
+    try:
+        dist = md.distribution("example-robot-data")
+    except md.PackageNotFoundError:
+        return []
+    marker = "robots/ur_description/urdf/ur10_robot.urdf"
+    for f in dist.files or ():
+        if str(f).replace("\\", "/").endswith(marker):
+            path = Path(str(dist.locate_file(f))).resolve()
+            return [path.parents[3]]  # .../example-robot-data/robots/ur_description/urdf/x
+    return []
+
+
 @lru_cache(maxsize=1)
 def example_robot_data_root() -> Path:
     """The folder that ``package://example-robot-data/`` stands for."""
-    try:
-        import cmeel  # noqa: F401  (example-robot-data installs under cmeel.prefix)
-    except ImportError:
-        pass
+    import site
+    import sys
     import sysconfig
 
-    candidates = [
-        Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share" / "example-robot-data"
-    ]
-    for base in map(Path, __import__("site").getsitepackages()):
-        candidates.append(base / "cmeel.prefix" / "share" / "example-robot-data")
+    candidates = _installed_locations()
+    bases = [sysconfig.get_paths()["purelib"], *site.getsitepackages(), *sys.path]
+    candidates += [Path(b) / ERD_SUBDIR for b in bases if b]
     for c in candidates:
         if (c / "robots" / "ur_description").is_dir():
             return c

@@ -2,7 +2,8 @@
 Export URScript button both call.
 
 The program is computed in the scene as its file describes it, on a fresh ideal
-kinematic cell (arm at home, twins where the scene puts them): the studio's own
+cell (arm at home, twins where the scene puts them) that the caller's cell factory
+builds (:func:`studio.kinematic.kinematic_cell`: only the command line picks back ends): the studio's own
 planning, no physics. A task taught in another scene (another name or content hash)
 is refused: a real arm runs only what was taught where it was taught.
 """
@@ -13,8 +14,8 @@ import hashlib
 from datetime import UTC, datetime
 
 from studio.execution.placement import pick_place_of
+from studio.execution.preview import CellFactory
 from studio.formats.taskfile import TaughtTask, dump_task
-from studio.kinematic import kinematic_cell
 from studio.scene import Scene
 from studio.ur10.kinematics import UR10Kinematics
 from studio.urscript.emit import ExportOptions, Header, emit
@@ -36,10 +37,10 @@ def check_scene(task: TaughtTask, scene: Scene) -> None:
         )
 
 
-def task_program(task: TaughtTask, scene: Scene) -> Program:
+def task_program(task: TaughtTask, scene: Scene, ideal_cell: CellFactory) -> Program:
     """The task's segments in ``scene`` (checked: same scene, every target reachable)."""
     check_scene(task, scene)
-    cell = kinematic_cell(scene)
+    cell = ideal_cell(scene)
     try:
         return build_program(cell, scene, pick_place_of(task.to_state(scene), cell.world))
     finally:
@@ -59,13 +60,15 @@ def export_urscript(
     name: str,
     studio_version: str,
     date: str | None = None,
+    *,
+    ideal_cell: CellFactory,
 ) -> str:
     """The URScript program text for ``task``; :class:`ProgramError` if it must not run.
 
     ``name`` (the task file's, say), ``studio_version`` and ``date`` (default: now) go
     into the header comment.
     """
-    program = task_program(task, scene)
+    program = task_program(task, scene, ideal_cell)
     header = Header(
         task_id=task_id(task, name),
         scene_name=scene.name,
