@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,9 +29,9 @@ RIM_SLACK = 0.002
 
 def ray_to_local(pose: Pose, origin: ArrayLike, direction: ArrayLike) -> tuple[Vec3, Vec3]:
     """A world ray in a box's own frame (origin at its centre)."""
-    inv = pose.se3().inverse()
-    o = inv.apply(np.asarray(origin, dtype=float))
-    d = inv.rotation().apply(np.asarray(direction, dtype=float))
+    rot = pose.rotation()
+    o = rot.T @ (np.asarray(origin, dtype=float) - np.asarray(pose.position))
+    d = rot.T @ np.asarray(direction, dtype=float)
     return (float(o[0]), float(o[1]), float(o[2])), (float(d[0]), float(d[1]), float(d[2]))
 
 
@@ -239,3 +241,19 @@ def color_rgba(name: str | None, alpha: float = 1.0) -> list[float]:
     """A colour word as RGBA; unknown words get a neutral grey, never an error."""
     rgb = _COLORS.get((name or "").lower(), (0.6, 0.6, 0.6))
     return [*rgb, alpha]
+
+
+@dataclass(frozen=True)
+class SurfacePoint:
+    """A destination point on a container or surface, in that twin's frame (so it moves with it)."""
+
+    twin: str
+    point: tuple[float, float, float]
+
+    @staticmethod
+    def from_world(twin: Twin, xyz: Any) -> SurfacePoint:
+        local = Pose(vec3(xyz)).relative_to(twin.pose)
+        return SurfacePoint(twin.id, local.position)
+
+    def world(self, twin: Twin) -> tuple[float, float, float]:
+        return twin.pose.compose(Pose(self.point)).position

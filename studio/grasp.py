@@ -16,9 +16,8 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-import viser.transforms as tf
 
-from studio.pose import Pose
+from studio.pose import Pose, Wxyz, quat_about_axis, quat_from_matrix, quat_multiply, vec3
 from studio.scene import Twin
 
 #: Distance from the TCP (between the finger pads) to the fingertips, metres.
@@ -52,10 +51,11 @@ def can_grasp(twin: Twin) -> bool:
     return twin.graspable and grasp_width(twin) <= MAX_GRASP_WIDTH
 
 
-def top_down_rotation(jaws_along_object_x: bool) -> tf.SO3:
+def top_down_rotation(jaws_along_object_x: bool) -> Wxyz:
     """Gripper z pointing down; the jaws (gripper y) along the object's x or y axis."""
-    down = tf.SO3.from_x_radians(math.pi)  # gripper y -> -y, z -> -z
-    return tf.SO3.from_z_radians(math.pi / 2) @ down if jaws_along_object_x else down
+    down = quat_about_axis((1.0, 0.0, 0.0), math.pi)  # gripper y -> -y, z -> -z
+    turn = quat_about_axis((0.0, 0.0, 1.0), math.pi / 2)
+    return quat_multiply(turn, down) if jaws_along_object_x else down
 
 
 def grasp_height(twin: Twin) -> float:
@@ -164,13 +164,13 @@ def side_grasps(twin: Twin, robot_xy: tuple[float, float] = (0.0, 0.0)) -> list[
     return [g for _, g in ranked]
 
 
-def side_rotation(g: SideGrasp) -> tf.SO3:
+def side_rotation(g: SideGrasp) -> Wxyz:
     """Gripper z along the approach, the jaws (gripper y) horizontal across it."""
     ch, sh = math.cos(g.heading), math.sin(g.heading)
     z = np.array([ch * math.cos(g.pitch), sh * math.cos(g.pitch), -math.sin(g.pitch)])
     y = np.array([sh, -ch, 0.0])  # so that gripper x points up unless flipped
-    rot = tf.SO3.from_matrix(np.column_stack([np.cross(y, z), y, z]))
-    return rot @ tf.SO3.from_z_radians(math.pi) if g.flipped else rot
+    rot = quat_from_matrix(np.column_stack([np.cross(y, z), y, z]))
+    return quat_multiply(rot, quat_about_axis((0.0, 0.0, 1.0), math.pi)) if g.flipped else rot
 
 
 def side_grasp(twin: Twin, g: SideGrasp) -> GraspPoses:
@@ -242,5 +242,5 @@ def default_force(twin: Twin) -> float:
     return float(min(80.0, max(3.0, 2.0 + 80.0 * twin.mass)))
 
 
-def _pose(rot: tf.SO3, position: tuple[float, ...]) -> Pose:
-    return Pose.from_se3(tf.SE3.from_rotation_and_translation(rot, np.asarray(position, float)))
+def _pose(rot: Wxyz, position: tuple[float, ...]) -> Pose:
+    return Pose(vec3(position), rot)

@@ -2,8 +2,10 @@
 
 Every layer speaks :class:`Pose` (task files, the dialogue, the robot interface,
 MQTT payloads), so the JSON form ``{"position": [x, y, z], "wxyz": [w, x, y, z]}``
-is defined once here. The maths is delegated to ``viser.transforms`` rather than
-hand-rolled quaternion code.
+is defined once here, and so is the rotation maths every layer below the UI shares:
+quaternion products, matrices and rotation vectors come from ``transforms3d`` (numpy
+only, the library ROS 2's ``tf_transformations`` wraps), not from ``viser.transforms``,
+whose import loads viser's whole web server (about 0.55 s) into every command.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import viser.transforms as tf
+import transforms3d.quaternions as tq
 
 from studio.jsonio import MAX_MAGNITUDE, finite_number
 
@@ -37,6 +39,55 @@ def quat4(values: Iterable[Any]) -> Wxyz:
 DOWN_WXYZ = (0.0, 1.0, 0.0, 0.0)
 
 
+def canonical(q: Any) -> Wxyz:
+    """A unit quaternion with w >= 0: one sign for each rotation, so equal poses compare equal."""
+    arr = np.asarray(q, dtype=float)
+    arr = arr / np.linalg.norm(arr)
+    return quat4(-arr if arr[0] < 0 else arr)
+
+
+def quat_multiply(a: Any, b: Any) -> Wxyz:
+    """The rotation ``a`` then, in its frame, ``b`` (``a @ b``)."""
+    return canonical(tq.qmult(np.asarray(a, float), np.asarray(b, float)))
+
+
+def quat_from_matrix(rotation: Any) -> Wxyz:
+    return canonical(tq.mat2quat(np.asarray(rotation, dtype=float)))
+
+
+def rotation_matrix(wxyz: Any) -> np.ndarray:
+    return np.asarray(tq.quat2mat(np.asarray(wxyz, dtype=float)), dtype=float)
+
+
+def quat_about_axis(axis: Any, angle: float) -> Wxyz:
+    return canonical(tq.axangle2quat(np.asarray(axis, dtype=float), float(angle)))
+
+
+def quat_from_rotvec(rotvec: Any) -> Wxyz:
+    """A rotation vector (axis times angle, radians: UR's rx, ry, rz) as a quaternion."""
+    v = np.asarray(rotvec, dtype=float)
+    angle = float(np.linalg.norm(v))
+    return (1.0, 0.0, 0.0, 0.0) if angle < 1e-12 else quat_about_axis(v / angle, angle)
+
+
+def rotvec(wxyz: Any) -> Vec3:
+    """The rotation vector of a quaternion (axis times angle, angle in [0, pi])."""
+    axis, angle = tq.quat2axangle(np.asarray(canonical(wxyz), dtype=float))
+    return vec3(np.asarray(axis, float) * float(angle))
+
+
+def yaw_of(wxyz: Any) -> float:
+    """The heading about z (radians) of the rotation's x axis."""
+    w, x, y, z = canonical(wxyz)
+    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+def rotation_angle(a: Any, b: Any) -> float:
+    """The angle (radians) of the rotation taking ``a`` to ``b``."""
+    rel = tq.qmult(tq.qconjugate(np.asarray(a, float)), np.asarray(b, float))
+    return 2.0 * float(np.arctan2(np.linalg.norm(rel[1:]), abs(rel[0])))
+
+
 @dataclass(frozen=True)
 class Pose:
     """A rigid transform: ``position`` in metres, orientation as a unit ``wxyz`` quaternion."""
@@ -45,36 +96,35 @@ class Pose:
     wxyz: Wxyz = (1.0, 0.0, 0.0, 0.0)
 
     @staticmethod
-    def from_se3(se3: tf.SE3) -> Pose:
-        params = np.asarray(se3.wxyz_xyz, dtype=float)
-        q = params[:4] / np.linalg.norm(params[:4])
-        if q[0] < 0:  # one canonical sign, so equal poses compare equal
-            q = -q
-        return Pose(vec3(params[4:]), quat4(q))
-
-    @staticmethod
     def from_matrix(matrix: np.ndarray) -> Pose:
-        return Pose.from_se3(tf.SE3.from_matrix(np.asarray(matrix, dtype=float)))
+        m = np.asarray(matrix, dtype=float)
+        return Pose(vec3(m[:3, 3]), quat_from_matrix(m[:3, :3]))
 
     @staticmethod
     def from_xyz_yaw(position: Any, yaw_rad: float = 0.0) -> Pose:
-        rot = tf.SO3.from_z_radians(float(yaw_rad))
-        return Pose.from_se3(tf.SE3.from_rotation_and_translation(rot, np.asarray(position, float)))
+        return Pose(vec3(position), quat_about_axis((0.0, 0.0, 1.0), float(yaw_rad)))
 
-    def se3(self) -> tf.SE3:
-        return tf.SE3(
-            np.concatenate([np.asarray(self.wxyz, float), np.asarray(self.position, float)])
-        )
+    def rotation(self) -> np.ndarray:
+        """The 3 x 3 rotation matrix."""
+        return rotation_matrix(self.wxyz)
 
     def matrix(self) -> np.ndarray:
-        return self.se3().as_matrix()
+        m = np.eye(4)
+        m[:3, :3] = self.rotation()
+        m[:3, 3] = self.position
+        return m
+
+    def apply(self, point: Any) -> Vec3:
+        """A point given in this frame, in the frame this pose is expressed in."""
+        return vec3(self.rotation() @ np.asarray(point, float) + np.asarray(self.position))
 
     def compose(self, other: Pose) -> Pose:
         """``self @ other``: ``other`` expressed in the frame ``self``."""
-        return Pose.from_se3(self.se3() @ other.se3())
+        return Pose(self.apply(other.position), quat_multiply(self.wxyz, other.wxyz))
 
     def inverse(self) -> Pose:
-        return Pose.from_se3(self.se3().inverse())
+        inv = tq.qconjugate(np.asarray(self.wxyz, float))
+        return Pose(vec3(-(rotation_matrix(inv) @ np.asarray(self.position))), canonical(inv))
 
     def relative_to(self, frame: Pose) -> Pose:
         """This pose expressed in ``frame`` (so that it can follow the frame when it moves)."""
@@ -83,8 +133,7 @@ class Pose:
     def upright(self) -> Pose:
         """The same position, turned only about z: an object's frame for grasp poses, which
         must stay z up even when physics tilted the object a little."""
-        yaw = float(tf.SO3(np.asarray(self.wxyz, float)).compute_yaw_radians())
-        return Pose.from_xyz_yaw(self.position, yaw)
+        return Pose.from_xyz_yaw(self.position, yaw_of(self.wxyz))
 
     def translated(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> Pose:
         p = np.asarray(self.position) + (dx, dy, dz)
@@ -93,9 +142,7 @@ class Pose:
     def distance(self, other: Pose) -> tuple[float, float]:
         """Position error in metres and rotation error in radians."""
         dp = float(np.linalg.norm(np.subtract(self.position, other.position)))
-        rel = (self.se3().rotation().inverse() @ other.se3().rotation()).wxyz
-        angle = 2.0 * float(np.arctan2(np.linalg.norm(rel[1:]), abs(rel[0])))
-        return dp, angle
+        return dp, rotation_angle(self.wxyz, other.wxyz)
 
     def to_json(self) -> dict[str, list[float]]:
         return {
@@ -118,7 +165,7 @@ class Pose:
         norm = float(np.linalg.norm(q))
         if not np.isfinite(norm) or norm < 1e-9:
             raise ValueError("'wxyz' must be a non-zero quaternion")
-        return Pose.from_se3(tf.SE3(np.concatenate([q / norm, np.asarray(pos, float)])))
+        return Pose(vec3(pos or ()), canonical(q / norm))
 
 
 def is_number(value: Any) -> bool:

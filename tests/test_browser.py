@@ -93,7 +93,7 @@ def test_dragging_the_gizmo_moves_the_arm():
         time.sleep(4.0)  # the first frames of a software-rendered scene
         start = np.asarray(s.robot_state().tcp.position)
         handle = studio.app.gizmo.handle
-        rot = np.asarray(studio.app.gizmo.pose().se3().rotation().as_matrix())
+        rot = studio.app.gizmo.pose().rotation()
         # the gizmo's local y arrow (world -y when the gripper points down): grab it near its tip
         arrow = start + rot[:, 1] * handle.scale * 0.7
         box = canvas_box(page)

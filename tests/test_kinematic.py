@@ -30,7 +30,7 @@ from studio.motion.trajectory import (
     trajectory,
 )
 from studio.paths import SCENES_DIR
-from studio.pose import Pose
+from studio.pose import Pose, yaw_of
 from studio.robot import Cell, Command, CommandResult, run_to_completion
 from studio.scene import Scene, load_scene
 from studio.ur10.model import HOME_JOINTS
@@ -442,7 +442,7 @@ def test_many_times_faster_than_real_time(scene):
 
 
 def _yaw(p: Pose) -> float:
-    return float(math.remainder(p.se3().rotation().compute_yaw_radians(), 2 * math.pi))
+    return float(math.remainder(yaw_of(p.wxyz), 2 * math.pi))
 
 
 @pytest.mark.parametrize(

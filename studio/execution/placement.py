@@ -18,7 +18,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-import viser.transforms as tf
 
 from studio.execution import grasp_fit
 from studio.formats.taskfile import SurfacePoint
@@ -34,7 +33,7 @@ from studio.grasp import (
 )
 from studio.motion.collision import CollisionModel
 from studio.motion.planner import the
-from studio.pose import Pose, Wxyz
+from studio.pose import Pose, Wxyz, yaw_of
 from studio.robot import Cell, WorldModel
 from studio.scene import Scene, Twin
 from studio.task.model import Param, TaskState, value
@@ -303,7 +302,7 @@ def _fits_turned(obj: Twin, yaw: float, target: Twin, tpose: Pose) -> bool:
     """Whether a box turned by ``yaw`` lies within a box container's inner footprint."""
     if not target.container or obj.shape == "cylinder" or target.shape == "cylinder":
         return True
-    rel = yaw - float(tf.SO3(np.asarray(tpose.wxyz)).compute_yaw_radians())
+    rel = yaw - yaw_of(tpose.wxyz)
     c, s = abs(math.cos(rel)), abs(math.sin(rel))
     ex = c * obj.size[0] + s * obj.size[1]
     ey = s * obj.size[0] + c * obj.size[1]

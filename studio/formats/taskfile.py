@@ -28,6 +28,7 @@ from types import MappingProxyType
 from typing import Any
 
 from studio import jsonio, schemas
+from studio.geometry import SurfacePoint
 from studio.grasp import default_force, default_grasp
 from studio.paths import SCENES_DIR
 from studio.pose import Pose, vec3
@@ -85,22 +86,6 @@ class Provenance:
     @staticmethod
     def from_json(data: Mapping[str, Any]) -> Provenance:
         return Provenance(Modality(data["modality"]), data.get("session_s"), data.get("time"))
-
-
-@dataclass(frozen=True)
-class SurfacePoint:
-    """A destination point on a container or surface, in that twin's frame (so it moves with it)."""
-
-    twin: str
-    point: tuple[float, float, float]
-
-    @staticmethod
-    def from_world(twin: Twin, xyz: Any) -> SurfacePoint:
-        local = Pose(vec3(xyz)).relative_to(twin.pose)
-        return SurfacePoint(twin.id, local.position)
-
-    def world(self, twin: Twin) -> tuple[float, float, float]:
-        return twin.pose.compose(Pose(self.point)).position
 
 
 @dataclass(frozen=True)

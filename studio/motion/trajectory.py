@@ -10,9 +10,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import viser.transforms as tf
 
-from studio.pose import Pose
+from studio.pose import Pose, canonical, quat_multiply, rotvec, vec3
 from studio.robot import Command
 from studio.ur10.kinematics import VELOCITY_LIMITS, UR10Kinematics
 
@@ -58,16 +57,33 @@ def trajectory(
 def interpolate_poses(start: Pose, end: Pose, n: int) -> list[Pose]:
     """``n`` poses from just after ``start`` to ``end``: positions linear, rotations by slerp.
 
-    One batched ``viser.transforms`` call for all of them: pose by pose, these calls were
-    a tenth of a headless pick-and-place's wall time.
+    The rotations are computed in one batch (numpy over all n): pose by pose, these calls
+    were a tenth of a headless pick-and-place's wall time.
     """
-    r0 = start.se3().rotation()
-    rel = (r0.inverse() @ end.se3().rotation()).log()
-    a = np.arange(1, n + 1, dtype=float)[:, None] / n
-    rots = tf.SO3(np.broadcast_to(r0.wxyz, (n, 4))) @ tf.SO3.exp(rel[None, :] * a)
+    rel = np.asarray(rotvec(quat_multiply(start.inverse().wxyz, end.wxyz)))
+    a = np.arange(1, n + 1, dtype=float) / n
+    angle = float(np.linalg.norm(rel))
+    axis = rel / angle if angle > 1e-12 else np.zeros(3)
+    half = 0.5 * angle * a
+    steps = np.column_stack([np.cos(half), np.sin(half)[:, None] * axis])  # (n, 4) wxyz
+    rots = _qmul_many(np.asarray(start.wxyz, float), steps)
     p0, p1 = np.asarray(start.position), np.asarray(end.position)
-    poses = tf.SE3.from_rotation_and_translation(rots, p0 + (p1 - p0) * a)
-    return [Pose.from_se3(tf.SE3(row)) for row in poses.wxyz_xyz]
+    pos = p0 + (p1 - p0) * a[:, None]
+    return [Pose(vec3(p), canonical(q)) for p, q in zip(pos, rots, strict=True)]
+
+
+def _qmul_many(q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``q @ r[k]`` for every row of ``r`` (wxyz), in one numpy expression."""
+    w0, x0, y0, z0 = q
+    w1, x1, y1, z1 = r.T
+    return np.column_stack(
+        [
+            w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1,
+            w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+            w0 * y1 - x0 * z1 + y0 * w1 + z0 * x1,
+            w0 * z1 + x0 * y1 - y0 * x1 + z0 * w1,
+        ]
+    )
 
 
 def linear_waypoints(

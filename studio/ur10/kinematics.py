@@ -27,9 +27,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import viser.transforms as tf
 
-from studio.pose import Pose, quat4, vec3
+from studio.pose import Pose, quat_from_rotvec, rotvec, vec3
 from studio.ur10.dh import (
     _EPS,
     _TWO_PI,
@@ -205,12 +204,11 @@ class UR10Kinematics:
         """x, y, z (m), rx, ry, rz (axis-angle rad) of a world TCP pose in the base frame:
         URScript's ``p[…]`` and RTDE's pose vectors."""
         base = self.to_base(tcp)
-        return (*base.position, *(float(v) for v in tf.SO3(np.asarray(base.wxyz)).log()))
+        return (*base.position, *rotvec(base.wxyz))
 
     def from_base_values(self, values: tuple[float, ...] | list[float]) -> Pose:
         """The world TCP pose of a base-frame pose vector (the inverse of :meth:`to_base_values`)."""
-        rot = tf.SO3.exp(np.asarray(values[3:6], dtype=float))
-        return self.from_base(Pose(vec3(values[:3]), quat4(rot.wxyz)))
+        return self.from_base(Pose(vec3(values[:3]), quat_from_rotvec(values[3:6])))
 
     @property
     def world_from_dh(self) -> np.ndarray:

@@ -15,8 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from studio.formats.taskfile import SurfacePoint
-from studio.geometry import in_box, support_height, underside
+from studio.geometry import SurfacePoint, in_box, support_height, underside
 from studio.grasp import default_grasp
 from studio.pose import Pose, is_vector, vec3
 from studio.robot import WorldModel
