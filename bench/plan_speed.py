@@ -38,7 +38,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from studio.motion import planner
+from studio.motion import planner, rrt
 from studio.motion.collision import CollisionModel
 from studio.motion.planner import JointPath, plan_path, shortcut
 from studio.paths import SCENES_DIR
@@ -203,7 +203,7 @@ def main() -> None:
     no_path = [
         k
         for k in unsolved
-        if ompl_defaults(model, *pairs[k], REFERENCE_TIMEOUT, planner.PLANNER_RANGE) is None
+        if ompl_defaults(model, *pairs[k], REFERENCE_TIMEOUT, rrt.PLANNER_RANGE) is None
     ]
     has_path = np.ones(len(pairs), dtype=bool)
     has_path[no_path] = False

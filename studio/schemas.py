@@ -12,11 +12,12 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
-from typing import Any
-
-import jsonschema
+from typing import TYPE_CHECKING, Any
 
 from studio.paths import STATIC_DIR
+
+if TYPE_CHECKING:  # jsonschema (about 0.15 s) is imported at the first validation
+    import jsonschema
 
 #: jsonschema validator -> a reason ({value}: the schema's, {got}: the document's).
 REASONS: dict[str, str] = {
@@ -51,6 +52,8 @@ def schema(name: str) -> dict[str, Any]:
 @cache
 def validator(name: str, definition: str | None = None) -> jsonschema.Draft202012Validator:
     """A validator for a whole schema, or for one of its ``$defs`` (a message kind)."""
+    import jsonschema
+
     doc = schema(name)
     if definition is not None:
         doc = {"$ref": f"#/$defs/{definition}", "$defs": doc["$defs"]}
@@ -69,6 +72,8 @@ def first_problem(
     check: jsonschema.Draft202012Validator, data: Any, reasons: Mapping[str, str] | None = None
 ) -> Problem | None:
     """The most relevant error (jsonschema's best match), or None when the document is valid."""
+    import jsonschema.exceptions
+
     err = jsonschema.exceptions.best_match(check.iter_errors(data))
     return None if err is None else Problem(tuple(err.absolute_path), reason(err, reasons))
 

@@ -23,9 +23,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from ompl import base as ob
-from ompl import geometric as og
-from ompl import util as ou
 
 from studio.motion.collision import CollisionModel
 from studio.pose import Pose
@@ -37,8 +34,6 @@ from studio.ur10.model import HOME_JOINTS
 #: impossible. CPU time, not wall time: on a loaded machine the same search gets the same
 #: budget, so whether a move plans does not depend on what else the machine is doing.
 PLAN_TIMEOUT = 2.0
-#: Longest edge RRT-Connect grows (rad): short edges are cheap to check in one batch.
-PLANNER_RANGE = 0.6
 #: The shoulder lift stays in [-pi, 0]: the upper arm above the shoulder's horizontal, where
 #: the collision model's mount-surface allowance holds (and where UR arms work anyway).
 LIFT_RANGE = (-math.pi, 0.0)
@@ -58,9 +53,6 @@ ESCAPE_STEPS = 4
 VIA_COST = 0.1
 #: Routes the hub roadmap tries before the search takes over.
 MAX_ROUTES = 400
-
-ou.setLogLevel(ou.LogLevel.LOG_WARN)
-ou.RNG.setSeed(12)  # repeatable plans: the same scene and task give the same motion
 
 
 @dataclass(frozen=True)
@@ -85,17 +77,6 @@ class JointPath:
     def via(self) -> tuple[Joints, ...]:
         """The intermediate points, without start and goal."""
         return self.path[1:-1]
-
-
-class _BatchedMotionValidator(ob.MotionValidator):
-    """OMPL asks whether an edge is free; one batched check answers."""
-
-    def __init__(self, si: ob.SpaceInformation, model: CollisionModel) -> None:
-        super().__init__(si)
-        self._model = model
-
-    def checkMotion(self, s1: ob.State, s2: ob.State, *_: object) -> bool:  # noqa: N802 (OMPL's name)
-        return self._model.path_free(np.array([s1[0:6], s2[0:6]]))
 
 
 def _bounds(start: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -314,46 +295,11 @@ def _rrt_connect(
     timeout: float,
     limits: tuple[np.ndarray, np.ndarray],
 ) -> list[Joints] | None:
-    """RRT-Connect from any of ``starts`` (K, 6) to any of ``goals``, within ``limits`` (widened
-    to hold them all), shortcut; None if nothing is found within ``timeout``."""
-    space = ob.RealVectorStateSpace(6)
-    bounds = ob.RealVectorBounds(6)
-    ends = np.vstack([starts, goals])
-    lo, hi = np.minimum(limits[0], ends.min(axis=0)), np.maximum(limits[1], ends.max(axis=0))
-    for i in range(6):
-        bounds.setLow(i, float(lo[i]))
-        bounds.setHigh(i, float(hi[i]))
-    space.setBounds(bounds)
-    setup = og.SimpleSetup(space)
-    si = setup.getSpaceInformation()
-    setup.setStateValidityChecker(lambda s: model.state_free(s[0:6]))
-    validator = _BatchedMotionValidator(si, model)
-    si.setMotionValidator(validator)
-    goal = ob.GoalStates(si)
-    for q in starts:
-        setup.addStartState(_state(space, q))
-    for q in goals:
-        goal.addState(_state(space, q))
-    setup.setGoal(goal)
-    planner = og.RRTConnect(si)
-    planner.setRange(PLANNER_RANGE)
-    setup.setPlanner(planner)
-    deadline = time.thread_time() + timeout
-    done = ob.PlannerTerminationCondition(lambda: time.thread_time() > deadline)
-    solved = setup.solve(done)
-    del done  # the condition holds a Python callable: let it go before the setup does
-    if not solved or not setup.haveExactSolutionPath():
-        return None
-    found = setup.getSolutionPath()
-    raw = [_joints(np.array(found.getState(k)[0:6])) for k in range(found.getStateCount())]
-    return shortcut(model, raw)
+    """RRT-Connect (OMPL, loaded at the first search) from any start to any goal, shortcut."""
+    from studio.motion.rrt import rrt_connect
 
-
-def _state(space: ob.RealVectorStateSpace, q: np.ndarray) -> ob.State:
-    state = space.allocState()
-    for i in range(6):
-        state[i] = float(q[i])
-    return state
+    raw = rrt_connect(model, starts, goals, timeout, limits)
+    return None if raw is None else shortcut(model, [_joints(np.asarray(q)) for q in raw])
 
 
 def shortcut(model: CollisionModel, path: list[Joints]) -> list[Joints]:

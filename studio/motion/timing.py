@@ -23,13 +23,12 @@ A straight move with no via points keeps today's min-jerk timing
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
-import toppra
-import toppra.algorithm as toppra_algorithm
-import toppra.constraint as toppra_constraint
 
 from studio.motion.collision import SEGMENT_STEP, CollisionModel
 from studio.motion.trajectory import trajectory
@@ -54,7 +53,7 @@ GRID_BLEND_POINTS = 24
 _TINY = 1e-9
 
 
-class RoundedPath(toppra.interpolator.AbstractGeometricPath):
+class RoundedPath:
     """Straight segments through ``points`` with corner ``i`` rounded by ``radii[i - 1]``,
     by path length ``s``: piecewise quadratic ``q(s) = c0 + c1 (s - s0) + c2 (s - s0)^2``
     (a line has ``c2 = 0``; a blend's ``c1`` is the incoming direction), so its first
@@ -247,10 +246,11 @@ def _timed(
     path: RoundedPath, velocity: np.ndarray, acceleration: np.ndarray, dt: float
 ) -> np.ndarray:
     grid = path.grid()
-    algo = toppra_algorithm.TOPPRA(
-        [toppra_constraint.JointVelocityConstraint(velocity),
-         toppra_constraint.JointAccelerationConstraint(acceleration)],
-        path, gridpoints=grid, parametrizer="ParametrizeConstAccel",
+    algorithm, constraint, as_toppra = _toppra()
+    algo = algorithm.TOPPRA(
+        [constraint.JointVelocityConstraint(velocity),
+         constraint.JointAccelerationConstraint(acceleration)],
+        as_toppra(path), gridpoints=grid, parametrizer="ParametrizeConstAccel",
     )  # fmt: skip
     timed = algo.compute_trajectory(0.0, 0.0)
     if timed is None or not math.isfinite(timed.duration):  # not seen: min-jerk along it
@@ -260,3 +260,32 @@ def _timed(
     # stretched by under one step so that the last set-point is the end itself
     times = np.arange(1, steps + 1) * (timed.duration / steps)
     return np.asarray(timed(times))
+
+
+@functools.cache
+def _toppra() -> tuple[Any, Any, Any]:
+    """toppra's algorithm and constraint modules and our path as its geometric path, loaded
+    when a path is first timed: importing toppra costs about 1.6 s (it loads matplotlib and
+    scipy.interpolate), which no command that never times a planned path should pay."""
+    import toppra.algorithm
+    import toppra.constraint
+    import toppra.interpolator
+
+    class AsToppraPath(toppra.interpolator.AbstractGeometricPath):  # type: ignore[misc]
+        """A :class:`RoundedPath` under toppra's interface (it evaluates the same function)."""
+
+        def __init__(self, path: RoundedPath) -> None:
+            self._path = path
+
+        def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
+            return self._path(path_positions, order)
+
+        @property
+        def dof(self) -> int:
+            return self._path.dof
+
+        @property
+        def path_interval(self) -> np.ndarray:
+            return self._path.path_interval
+
+    return toppra.algorithm, toppra.constraint, AsToppraPath
