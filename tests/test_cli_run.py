@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
+from cli import studio
 
 from studio.cli.run import ScriptError, parse_script
 
@@ -17,12 +16,6 @@ SCRIPT = [
     {"confirm": True},
     {"say": "go"},
 ]
-
-
-def studio(*args, timeout=240):
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=timeout
-    )
 
 
 def write_lines(path, lines):

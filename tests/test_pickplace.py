@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli import studio
 
 from studio.execution.placement import PickPlace
 from studio.execution.skill import Execution, run_blocking
@@ -95,9 +94,7 @@ def test_stop_halts_a_motion(robot, scene):
 
 
 def run_cli(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=120
-    )
+    return studio(*args)
 
 
 def test_cli_pick_prints_one_json_outcome():

@@ -8,11 +8,10 @@ each refusal is one line and exit 2, never a traceback, never NaN in the output.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 from cells import new_session
+from cli import studio
 
 from studio import jsonio
 from studio.pose import is_number, is_vector
@@ -22,12 +21,6 @@ from studio.task.model import Param
 HUGE_INT = "1" + "0" * 400
 GIANT_INT = "7" * 5000  # beyond Python's 4,300-digit int conversion limit
 DEEP = "[" * 100_000 + "]" * 100_000
-
-
-def studio(*args, timeout=120):
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=timeout
-    )
 
 
 def one_line_error(proc, cmd: str) -> str:

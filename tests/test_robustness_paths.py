@@ -4,19 +4,12 @@ is bounded. Through the CLI where a person meets them (one line, exit 2)."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import time
 
 import pytest
+from cli import studio
 
 from studio.scene import MAX_TWINS, SceneError, load_scene, scene_from_dict
-
-
-def studio(*args, timeout=120):
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=timeout
-    )
 
 
 def mesh_scene(mesh: str) -> dict:

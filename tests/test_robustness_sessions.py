@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 from cells import new_session
+from cli import studio
 
 from studio.engine.session import Session
 from studio.task.model import Param, Phase
@@ -95,12 +94,6 @@ def test_start_over_while_carrying_lets_go_says_so_and_the_next_task_works(scene
         run_to_done(s)
     finally:
         s.cell.close()
-
-
-def studio(*args, timeout=240):
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, timeout=timeout
-    )
 
 
 def write_script(path, lines):

@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from cells import new_cell, new_session
+from cli import studio as run_studio
 
 from studio import __version__
 from studio.cli.run import parse_script as parse_events
@@ -59,10 +58,8 @@ def paper_script(gripper: str = "robotiq") -> str:
     )
 
 
-def studio(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args], capture_output=True, text=True, cwd=ROOT
-    )
+def studio(*args: str):
+    return run_studio(*args, cwd=ROOT)
 
 
 # ----- the program's shape -----------------------------------------------------------------
