@@ -207,15 +207,17 @@ def test_heading_does_not_spin_once_on_the_goal() -> None:
     assert np.ptp(np.unwrap(headings)) < 0.2
 
 
-def test_absurd_study_sizes_and_unwritable_json_fail_before_running(tmp_path, capsys) -> None:
-    import time
+def test_absurd_study_sizes_and_unwritable_json_fail_before_running(
+    tmp_path, capsys, monkeypatch
+) -> None:
+    def no_study(*_a, **_k):
+        raise AssertionError("the study ran before the bad --json was refused")
 
+    monkeypatch.setattr(cli, "run_study", no_study)
     parser = argparse.ArgumentParser()
     cli.add_arguments(parser)
     with pytest.raises(SystemExit) as info:
         parser.parse_args(["--minutes", "1e9"])
     assert info.value.code == 2
-    t0 = time.perf_counter()
     assert cli.run(parser.parse_args(["--json", str(tmp_path / "no" / "such" / "x.json")])) == 2
-    assert time.perf_counter() - t0 < 1.0  # refused at once, not after a whole study
     assert "no such folder" in capsys.readouterr().err

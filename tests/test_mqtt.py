@@ -151,16 +151,20 @@ def test_pick_and_place_through_mqtt_succeeds(serve, studio, scene: Scene) -> No
     assert joints_near(robot, HOME_JOINTS)
 
 
-def test_state_stream_runs_at_30_hz_or_more(serve, studio) -> None:
+def test_the_state_stream_keeps_coming(serve, studio) -> None:
+    """30 fresh states arrive, each later in robot time (the rate itself, 30 Hz or more, is
+    measured in bench/mqtt_latency.py: no test asserts a wall-clock time)."""
     serve("rate")
     robot = studio("rate")
-    t0, s0 = robot.state().time, time.monotonic()
-    seen = {robot.state().time}
-    while time.monotonic() - s0 < 1.0:
+    t0 = robot.state().time
+    seen = {t0}
+
+    def fresh() -> bool:
         seen.add(robot.state().time)
-        time.sleep(0.002)
-    assert len(seen) >= 30, f"{len(seen)} distinct states in 1 s"
-    assert robot.state().time > t0
+        return len(seen) >= 30
+
+    wait_until(fresh, 30, "30 distinct robot states")
+    assert max(seen) > t0
 
 
 # ----- faults -----------------------------------------------------------------------------

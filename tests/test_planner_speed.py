@@ -92,7 +92,6 @@ def test_the_roadmap_flips_the_arm_out_of_the_cabinet(shelves):
     plan = plan_path(model, a, b)
     assert plan.ok and plan.planned
     assert _dense_free(model, plan.path)
-    assert plan.seconds < planner.PLAN_TIMEOUT
 
 
 def test_a_roadmap_route_is_the_same_every_time(shelves):

@@ -4,7 +4,6 @@ is bounded. Through the CLI where a person meets them (one line, exit 2)."""
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 from cli import studio
@@ -78,10 +77,10 @@ def test_a_task_files_scene_name_cannot_load_a_file_outside_the_scenes(tmp_path,
 def test_a_scene_with_too_many_twins_is_refused_at_once():
     twins = [{"id": f"t{i}", "name": "cube", "position": [0.5, 0, 0.025]} for i in range(10_000)]
     doc = {"format": "teachin-scene/1", "name": "big", "twins": twins}
-    started = time.monotonic()
-    with pytest.raises(SceneError, match=f"more than the {MAX_TWINS}"):
+    with pytest.raises(SceneError, match=f"more than the {MAX_TWINS}") as info:
         scene_from_dict(doc)
-    assert time.monotonic() - started < 1.0
+    # refused by its count, before any twin is read: one reason, not one per twin
+    assert str(info.value).count("more than the") == 1 and "t9999" not in str(info.value)
 
 
 def test_a_scene_at_the_limit_loads(tmp_path):
