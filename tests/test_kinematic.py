@@ -14,10 +14,10 @@ import time
 import numpy as np
 import pytest
 
+from studio.execution.placement import PickPlace
+from studio.execution.skill import Execution, run_blocking
 from studio.grasp import (
-    PAD_REACH,
     can_grasp,
-    default_force,
     default_grasp,
     fits_in,
 )
@@ -34,15 +34,6 @@ from studio.pose import Pose, yaw_of
 from studio.robot import Cell, Command, CommandResult, run_to_completion
 from studio.scene import Scene, load_scene
 from studio.ur10.model import HOME_JOINTS
-
-# the executor's clearances (studio/execution/skill.py), restated until it drives the Cell seam
-RIM_CLEARANCE, CARRY_CLEARANCE, PALM_CLEARANCE, MAX_CARRY_HEIGHT, RETREAT = (
-    0.05,
-    0.05,
-    0.015,
-    0.65,
-    0.12,
-)
 
 
 @pytest.fixture()
@@ -336,55 +327,10 @@ def test_tracked_world_follows_any_tcp_source(scene):
 
 
 def pick_and_place(cell: Cell, scene: Scene, obj: str, dest: str, release: str = "place"):
-    """The executor's pick-and-place into a container, command by command at the seam.
-
-    Pre, G, F, Post; carried above every other twin's top; lowered until contact
-    (placing) or let go from above (dropping); retreat. Returns the last failed result.
-    """
-    twin, box = scene.twin(obj), scene.twin(dest)
-    g = default_grasp(twin)
-    frame = cell.world.pose_of(obj).upright()
-    pre, grasp, post = (frame.compose(p) for p in (g.pregrasp, g.grasp, g.postgrasp))
-    bpose = cell.world.pose_of(dest)
-    top = bpose.position[2] + box.size[2] / 2
-    floor = top - box.size[2] + box.wall
-    resting = Pose((*bpose.position[:2], floor + twin.size[2] / 2 + 0.002), frame.wxyz)
-    place = resting.compose(g.grasp)
-    above = place.translated(dz=top + RIM_CLEARANCE - floor)
-    lowest = top - PAD_REACH + PALM_CLEARANCE
-    if place.position[2] < lowest:
-        place = Pose((*place.position[:2], lowest), place.wxyz)
-    below_tcp = g.grasp.position[2] + twin.size[2] / 2
-    tops = [cell.world.pose_of(t.id).position[2] + t.size[2] / 2 for t in scene.twins
-            if t.id != obj]  # fmt: skip
-    z = min(
-        max(post.position[2], above.position[2], *(t + below_tcp + CARRY_CLEARANCE for t in tops)),
-        MAX_CARRY_HEIGHT,
-    )
-    steps = [
-        Command("open"),
-        Command("move", pose=pre),
-        Command("move", pose=grasp, linear=True, speed=0.5),
-        Command("close", force=default_force(twin)),
-        Command("move", pose=post, linear=True, speed=0.5, watch_held=obj),
-        Command("move", pose=Pose((*post.position[:2], z), post.wxyz), linear=True, watch_held=obj),
-        Command(
-            "move", pose=Pose((*above.position[:2], z), above.wxyz), linear=True, watch_held=obj
-        ),  # fmt: skip
-        Command("move", pose=above, linear=True, watch_held=obj),
-    ]
-    if release == "place":
-        steps.append(Command("move", pose=place.translated(dz=-0.01), linear=True, speed=0.25,
-                             watch_held=obj, until_contact=True))  # fmt: skip
-    steps.append(Command("open"))
-    for cmd in steps:
-        res = run_to_completion(cell, cmd)
-        if res.status not in ("ok", "contact"):
-            return res
-        if cmd.kind == "close" and res.held != obj:
-            return res
-    return run_to_completion(cell, Command("move", pose=tcp(cell).translated(dz=RETREAT),
-                                           linear=True))  # fmt: skip
+    """The studio's own execution of a pick-and-place (the skill every back end runs), on
+    ``cell``: the same code path as ``studio pick``, not a copy of it."""
+    task = PickPlace.with_defaults(scene, obj, dest, release=release)
+    return run_blocking(cell, Execution(cell, scene, task))
 
 
 _SCENES = {p.stem: load_scene(p) for p in sorted(SCENES_DIR.glob("*.json"))}
@@ -407,7 +353,7 @@ def test_every_graspable_twin_into_every_container_it_fits(name, obj, dest, rele
     scene = _SCENES[name]
     c = kinematic_cell(scene)
     res = pick_and_place(c, scene, obj, dest, release)
-    assert res.status == "ok", res.message
+    assert res.status == "success", res.message
     assert c.world.resting_in(obj) == dest
     landed = c.world.pose_of(obj)
     floor = c.world.pose_of(dest).position[2] - scene.twin(dest).size[2] / 2
@@ -435,7 +381,7 @@ def test_many_times_faster_than_real_time(scene):
     pick_and_place(c, scene, "red_cube", "box")  # warm caches and imports
     c.world.reset()
     t0, wall0 = c.state().time, time.perf_counter()
-    assert pick_and_place(c, scene, "red_cube", "box").status == "ok"
+    assert pick_and_place(c, scene, "red_cube", "box").status == "success"
     sim, wall = c.state().time - t0, time.perf_counter() - wall0
     assert sim > 5.0 and wall > 0.0
 
@@ -456,7 +402,7 @@ def test_the_same_commands_on_pybullet_end_alike_in_about_the_same_time(scene, o
         c = make(scene)
         try:
             t0 = c.state().time
-            assert pick_and_place(c, scene, obj, dest, release).status == "ok"
+            assert pick_and_place(c, scene, obj, dest, release).status == "success"
             ends.append(
                 (c.world.resting_in(obj), c.world.pose_of(obj).position, c.state().time - t0)
             )
