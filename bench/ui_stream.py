@@ -47,7 +47,7 @@ WATCH_JS = """
 
 def measure_stream(studio) -> dict[str, float]:
     """Teach through the session, press Run, and watch the streamer while the arm moves."""
-    s, app = studio.engine.session, studio.app
+    s, app = studio.session, studio.app
     with s.lock:
         s.say("pick the red cube and place it in the box")
     for _ in range(6):

@@ -60,7 +60,7 @@ def answer_yes_until_execute(page, session) -> int:
 def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():
     with running_studio() as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         command_box(page).fill(SENTENCE)
         page.get_by_role("button", name="Send").click()
         wait_until(
@@ -89,7 +89,7 @@ def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():
 def test_dragging_the_gizmo_moves_the_arm():
     with running_studio() as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         time.sleep(4.0)  # the first frames of a software-rendered scene
         start = np.asarray(s.robot_state().tcp.position)
         handle = studio.app.gizmo.handle
@@ -119,7 +119,7 @@ def test_dragging_the_gizmo_moves_the_arm():
 def test_export_downloads_a_valid_taught_task(tmp_path):
     with running_studio() as studio, chromium() as ctx:
         page, _client = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         send(page, s, "pick the red cube and place it in the box")
         answer_yes_until_execute(page, s)
         wait_until(lambda: s.docs.export_task_json() is not None, 20, "a taught task")
@@ -138,7 +138,7 @@ def test_two_browsers_see_the_same_confirm_prompt():
     with running_studio() as studio, chromiums(2) as (ctx_a, ctx_b):
         page_a, _ = open_studio(ctx_a, studio)
         page_b, _ = open_studio(ctx_b, studio, known=1)
-        s = studio.engine.session
+        s = studio.session
         command_box(page_a).fill("pick the cube")
         page_a.get_by_role("button", name="Send").click()
         wait_until(lambda: s.dialogue_state == "Confirm", 20, "Confirm")
@@ -159,7 +159,7 @@ def test_switching_to_joint_action_and_back_in_the_page():
     """The Mode switch: joint action runs, teach-in pauses with its task kept, and back."""
     with running_studio() as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         send(page, s, "pick the red cube")
         page.get_by_role("button", name="Joint action").click()
         wait_until(lambda: studio.joint.active, 20, "the joint-action mode")

@@ -138,7 +138,7 @@ def test_show_me_in_the_browser_draws_the_path_before_anything_moves_and_run_fol
 
     with running_studio(load_scene(SHELVES)) as studio, chromium() as ctx:
         page, _ = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         command_box(page).fill("put the cube in the bin")
         page.get_by_role("button", name="Send").click()
         wait_until(lambda: s.dialogue_state == "Confirm", 30, "a Confirm prompt")

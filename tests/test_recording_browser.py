@@ -63,7 +63,7 @@ def test_a_session_taught_in_chromium_replays_to_the_same_task_and_outcome(tmp_p
     recorder = Recorder(tmp_path, first)
     with running_studio(recorder=recorder) as studio, chromium() as ctx:
         page, client = open_studio(ctx, studio)
-        s = studio.engine.session
+        s = studio.session
         command_box(page).fill(SENTENCE)
         page.get_by_role("button", name="Send").click()
         wait_until(lambda: any("pick this" in t.text for t in s.transcript), 20, "the sentence")

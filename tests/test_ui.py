@@ -280,7 +280,7 @@ def test_fast_robot_poser_matches_viser_urdf(urdf):
 
 
 def test_task_panel_shows_defaults_as_default(studio):
-    s = studio.engine.session
+    s = studio.session
     s.say("pick the red cube")
     s.confirm(True)
     table = panel_model(s).task

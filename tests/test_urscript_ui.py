@@ -34,7 +34,7 @@ def test_a_program_a_real_arm_must_not_run_is_refused_in_the_files_panel(studio,
     teach_by_pointing(app)
     import studio.urscript.export as export
 
-    def refuse(task, scene):
+    def refuse(task, scene, ideal_cell):
         raise ProgramError("G: straight down to the grasp: cannot reach (0.550, -0.180, 0.025)")
 
     monkeypatch.setattr(export, "task_program", refuse)  # the panel's part: saying why

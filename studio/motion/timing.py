@@ -271,7 +271,7 @@ def _toppra() -> tuple[Any, Any, Any]:
     import toppra.constraint
     import toppra.interpolator
 
-    class AsToppraPath(toppra.interpolator.AbstractGeometricPath):  # type: ignore[misc]
+    class AsToppraPath(toppra.interpolator.AbstractGeometricPath):
         """A :class:`RoundedPath` under toppra's interface (it evaluates the same function)."""
 
         def __init__(self, path: RoundedPath) -> None:
