@@ -1,4 +1,12 @@
-"""Shared fixtures: scenes and a simulated robot (the real pybullet world, not a mock)."""
+"""Shared fixtures (scenes, a simulated robot: the real pybullet world, not a mock) and the tiers.
+
+The fast tier (``python -m pytest -m fast -n 2``) is every test of the modules in
+:data:`FAST_MODULES` that needs no physics, browser, broker, wheel, fuzzing or speech:
+the engine, the dialogue, the task model, the formats and the seam on the kinematic arm.
+A test is ``physics`` when it uses the ``sim_robot`` fixture, is parametrised with the
+``sim`` back end, or says so with its own mark; ``tests/test_layers.py`` checks that the
+tier stays at least :data:`FAST_TIER_MINIMUM` tests.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +18,39 @@ import pytest
 from studio.scene import Scene, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: The modules whose tests make the fast tier (less those that need a heavy part).
+FAST_MODULES = frozenset(
+    {
+        "test_alike_dialogue", "test_grounding", "test_imports", "test_joint_dynamics",
+        "test_joint_task", "test_kinematic", "test_kinematics", "test_language",
+        "test_layers", "test_nlu_sets", "test_pointing", "test_program", "test_readme",
+        "test_robustness_numbers", "test_robustness_paths", "test_robustness_sessions",
+        "test_scene", "test_scripted_sessions", "test_session", "test_statechart",
+        "test_step_clock", "test_storage", "test_task_machine", "test_task_model",
+        "test_taskfile", "test_timing", "test_collision_check",
+    }
+)  # fmt: skip
+#: Marks of the tiers that need a heavy part: none of them is fast.
+HEAVY_MARKS = ("physics", "browser", "mqtt", "slow", "fuzz", "speech", "matrix")
+FAST_TIER_MINIMUM = 300
+
+
+def _uses_physics(item: pytest.Item) -> bool:
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    fixtures = getattr(item, "fixturenames", ())
+    return "sim_robot" in fixtures or "sim" in fixtures or params.get("backend") == "sim"
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark physics and fast before ``-m`` selects (tryfirst: ahead of pytest's own hook)."""
+    for item in items:
+        if _uses_physics(item):
+            item.add_marker(pytest.mark.physics)
+        module = item.path.stem
+        if module in FAST_MODULES and not any(item.get_closest_marker(m) for m in HEAVY_MARKS):
+            item.add_marker(pytest.mark.fast)
 
 
 @pytest.fixture(scope="session")

@@ -11,10 +11,6 @@ import json
 import subprocess
 import sys
 
-import pytest
-
-pytestmark = pytest.mark.fast
-
 HEAVY = ("toppra", "matplotlib", "viser", "pybullet", "numba", "ompl", "scipy", "websockets")
 
 

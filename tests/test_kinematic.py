@@ -344,7 +344,9 @@ def _every_graspable():
                 continue
             for c in containers:
                 if fits_in(t, c):
-                    yield pytest.param(name, t.id, c.id, id=f"{name}-{t.id}-{c.id}")
+                    # the default scene in the fast tier, every other scene in the full suite
+                    marks = () if name == "workbench" else (pytest.mark.matrix,)
+                    yield pytest.param(name, t.id, c.id, id=f"{name}-{t.id}-{c.id}", marks=marks)
 
 
 @pytest.mark.parametrize("release", ["place", "drop"])
@@ -390,6 +392,7 @@ def _yaw(p: Pose) -> float:
     return float(math.remainder(yaw_of(p.wxyz), 2 * math.pi))
 
 
+@pytest.mark.physics
 @pytest.mark.parametrize(
     "obj, dest, release", [("red_cube", "box", "place"), ("green_cylinder", "tray", "drop")]
 )

@@ -52,6 +52,7 @@ def test_unreachable_pose_is_a_typed_result_not_an_exception():
     assert "reach" in res.reason
 
 
+@pytest.mark.physics
 def test_fk_matches_pybullet():
     with native_output_silenced():
         cid = pb.connect(pb.DIRECT)

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
+from cli import studio
 
 from studio.cli.parse import frame
 from studio.dialogue.language import LanguageModel, Understanding
@@ -248,12 +247,7 @@ def test_parse_frame_and_poses(bench: LanguageModel) -> None:
 
 
 def test_studio_parse_cli(tmp_path) -> None:  # noqa: ANN001
-    out = subprocess.run(
-        [sys.executable, "-m", "studio.cli", "parse", "put the duck in the tray"],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
+    out = studio("parse", "put the duck in the tray").stdout
     f = json.loads(out)
     assert f["params"]["object"] == "yellow_duck" and f["candidates"]["destination"][0] == "tray"
     batch = tmp_path / "b.jsonl"
@@ -267,18 +261,9 @@ def test_studio_parse_cli(tmp_path) -> None:  # noqa: ANN001
             ]
         )
     )
-    lines = subprocess.run(
-        [sys.executable, "-m", "studio.cli", "parse", "--batch", str(batch)],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout.splitlines()
+    lines = studio("parse", "--batch", str(batch)).stdout.splitlines()
     assert [json.loads(x)["params"]["object"] for x in lines] == ["remote", "hammer", None]
-    bad = subprocess.run(
-        [sys.executable, "-m", "studio.cli", "parse", "hi", "--scene", str(tmp_path / "no.json")],
-        capture_output=True,
-        text=True,
-    )
+    bad = studio("parse", "hi", "--scene", str(tmp_path / "no.json"))
     assert bad.returncode == 2 and "no such scene file" in bad.stderr
 
 

@@ -21,19 +21,24 @@ REPO = Path(__file__).resolve().parent.parent
 CONTRACTS = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["importlinter"]
 
 
-@pytest.mark.parametrize(
-    "modules",
-    [
-        "studio.engine.session, studio.ui.app, studio.ui.modes",
-        "studio.joint.view, studio.joint.view_cell, studio.joint.view_scene",
-        "studio.kinematic, studio.tracked_world, studio.remote.client, studio.remote.server",
-        "studio.cli.cells, studio.cli.parse",
-    ],
+#: Module groups that must load no pybullet, imported in this order in one process.
+NO_PYBULLET = (
+    "studio.engine.session, studio.ui.app, studio.ui.modes",
+    "studio.joint.view, studio.joint.view_cell, studio.joint.view_scene",
+    "studio.kinematic, studio.tracked_world, studio.remote.client, studio.remote.server",
+    "studio.cli.cells, studio.cli.parse",
 )
-def test_no_pybullet_behind_these_imports(modules: str) -> None:
-    code = f"import sys, {modules}; assert 'pybullet' not in sys.modules, 'pybullet loaded'"
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr
+
+
+def test_no_pybullet_behind_these_imports() -> None:
+    """One interpreter imports each group in turn and names the first that loaded pybullet."""
+    code = "import importlib, sys\n" + "".join(
+        f"[importlib.import_module(m.strip()) for m in {group!r}.split(',')]\n"
+        f"assert 'pybullet' not in sys.modules, 'pybullet loaded by ' + {group!r}\n"
+        for group in NO_PYBULLET
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
 
 
 def test_a_session_on_the_kinematic_arm_never_loads_pybullet() -> None:
@@ -63,7 +68,6 @@ def _layered() -> set[str]:
     return {m.strip() for layer in layers for m in layer.replace(":", "|").split("|")}
 
 
-@pytest.mark.fast
 def test_every_module_of_studio_is_in_the_layer_contract() -> None:
     top = {
         f"studio.{p.stem if p.is_file() else p.name}"
@@ -127,7 +131,6 @@ def test_each_contract_fails_on_a_forbidden_import(
 SENDERS = ("dialogue", "execution", "engine", "ui", "cli")
 
 
-@pytest.mark.fast
 def test_only_the_task_machine_writes_the_task_state() -> None:
     """No ``x.state = ...`` or ``x.after_drop = ...`` on a teaching or the machine outside
     :mod:`studio.task.machine` (the executor once did it in seven places)."""
@@ -148,7 +151,6 @@ def test_only_the_task_machine_writes_the_task_state() -> None:
     assert offenders == []
 
 
-@pytest.mark.fast
 def test_the_executor_knows_no_dialogue() -> None:
     tree = ast.parse((REPO / "studio/execution/executor.py").read_text())
     imported = {

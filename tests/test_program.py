@@ -4,12 +4,11 @@ as teachin-program/1, replayed after the objects moved, exported as one state ch
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 from cells import new_session, robot_lines, settle
+from cli import studio
 
 from studio.cli.run import parse_script, play
 from studio.engine.session import Session
@@ -162,16 +161,11 @@ def _exported(tmp_path: Path) -> Path:
     return path
 
 
-def _studio(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=ROOT,
-    )
+def _studio(*args: str):
+    return studio(*args, cwd=ROOT)
 
 
+@pytest.mark.physics
 def test_exported_program_replays_after_moving_both_cubes(tmp_path):
     path = _exported(tmp_path)
     done = _studio(

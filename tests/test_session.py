@@ -152,6 +152,7 @@ def test_yes_with_nothing_to_confirm_and_ray_at_the_sky(session):
     assert session.state.candidate is None and not session.state.memory
 
 
+@pytest.mark.physics
 def test_drop_mid_transport_goes_to_drop_state_and_recovers(scene):
     from studio.sim.robot import SimRobot
 

@@ -7,8 +7,6 @@ import pytest
 from studio.task.machine import ExecutionMismatch, TaskMachine
 from studio.task.model import ORDER, Arm, Gripper, Param, Phase, Request, ready
 
-pytestmark = pytest.mark.fast
-
 O, PRE, G, F, POST, D, R = ORDER  # noqa: E741 - the paper's names
 
 
