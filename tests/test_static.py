@@ -37,3 +37,16 @@ def test_the_tool_is_clean(cmd: tuple[str, ...]) -> None:
         )
     proc = _run(*cmd)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+
+
+def test_the_fast_tier_keeps_its_tests() -> None:
+    """``python -m pytest -m fast`` (the README's fast tier) collects at least the minimum."""
+    from conftest import FAST_TIER_MINIMUM
+
+    proc = _run(
+        sys.executable, "-m", "pytest", "-m", "fast", "--collect-only", "-q", "-p", "no:randomly"
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    last = proc.stdout.strip().splitlines()[-1]  # "491/1331 tests collected (840 deselected) in 3s"
+    collected = int(last.split("/")[0]) if "/" in last.split()[0] else int(last.split()[0])
+    assert collected >= FAST_TIER_MINIMUM, last
