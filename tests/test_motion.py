@@ -6,13 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from studio.motion.collision import (
-    CollisionModel,
+from studio.motion.arm_spheres import (
     fit_robot_spheres,
     fit_self_collision_pairs,
     robot_spheres,
     self_collision_pairs,
 )
+from studio.motion.collision import CollisionModel
 from studio.motion.planner import plan_path
 from studio.paths import SCENES_DIR
 from studio.scene import load_scene
