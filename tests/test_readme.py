@@ -11,7 +11,7 @@ README = (REPO / "README.md").read_text(encoding="utf-8")
 
 def test_ci_runs_the_readme_command() -> None:
     commands = re.findall(r"```sh\n(.*?)\n```", README, flags=re.S)
-    (suite,) = [c for c in commands if c.endswith("python -m pytest")]
+    (suite,) = [c for c in commands if c.endswith("python -m pytest -n 2")]
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8").strip().splitlines()
     assert ci[-1] == suite
 
