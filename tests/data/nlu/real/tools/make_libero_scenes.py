@@ -22,14 +22,14 @@ X0 = 0.70
 BOWL = {"container": True, "graspable": True, "static": False}
 # category -> (name, synonyms, colour, shape, size, extra)
 OBJ = {
-    "akita_black_bowl": ("bowl", [], "black", "cylinder", [0.12, 0.12, 0.055], BOWL),
-    "white_bowl": ("bowl", [], "white", "cylinder", [0.14, 0.14, 0.05], BOWL),
+    "akita_black_bowl": ("bowl", [], "black", "cylinder", [0.085, 0.085, 0.05], BOWL),
+    "white_bowl": ("bowl", [], "white", "cylinder", [0.12, 0.12, 0.05], BOWL),
     "plate": (
         "plate",
         [],
         "white",
         "cylinder",
-        [0.2, 0.2, 0.02],
+        [0.13, 0.13, 0.02],
         {"surface": True, "static": False, "graspable": True},
     ),
     "glazed_rim_porcelain_ramekin": ("ramekin", [], "white", "cylinder", [0.09, 0.09, 0.045], {}),
@@ -116,8 +116,8 @@ OBJ = {
     "moka_pot": ("moka pot", ["coffee pot", "pot"], "silver", "cylinder", [0.1, 0.1, 0.17], {}),
     "chefmate_8_frypan": ("frying pan", ["pan", "frypan"], "black", "box", [0.36, 0.2, 0.05], {}),
     "wine_bottle": ("wine bottle", ["bottle"], "green", "cylinder", [0.075, 0.075, 0.3], {}),
-    "black_book": ("book", [], "black", "box", [0.15, 0.21, 0.03], {}),
-    "yellow_book": ("book", [], "yellow", "box", [0.15, 0.21, 0.03], {}),
+    "black_book": ("book", [], "black", "box", [0.04, 0.15, 0.21], {}),
+    "yellow_book": ("book", [], "yellow", "box", [0.04, 0.15, 0.21], {}),
 }
 
 
