@@ -192,3 +192,17 @@ def test_a_scene_path_outside_the_corpus_is_refused(tmp_path: Path) -> None:
     bench = _bench()
     with pytest.raises(SystemExit):
         bench.safe_scene_path(CORPUS, "../../../../scenes/workbench.json")
+
+
+def test_the_sources_own_target_spots_are_right() -> None:
+    """LIBERO's goal region right of the plate (its table frame, +0.70 m in x) and CALVIN's push
+    of the red block 10 cm to the robot's right (-y here) both satisfy the relation checker."""
+    bench = _bench()
+    libero = bench.Scene.load(CORPUS / "scenes" / "libero_living_room_scene6_1.json")
+    assert bench.satisfies(libero, "right_of", "plate_1", (0.70 + 0.15, 0.10))
+    assert not bench.satisfies(libero, "left_of", "plate_1", (0.70 + 0.15, 0.10))
+    calvin = bench.Scene.load(CORPUS / "scenes" / "calvin_table.json")
+    red = calvin.twins["block_red"]
+    assert bench.satisfies(calvin, "right_of", "block_red", (red.x, red.y - 0.10))
+    assert bench.satisfies(calvin, "left_of", "block_red", (red.x, red.y + 0.10))
+    assert not bench.satisfies(calvin, "right_of", "block_red", (red.x, red.y + 0.10))

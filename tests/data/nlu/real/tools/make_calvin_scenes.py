@@ -7,9 +7,10 @@ robot's and its static camera's (behind the arm), so the person stands behind an
     python make_calvin_scenes.py OUT_DIR/scenes
 """
 
-import json
 import sys
 from pathlib import Path
+
+from scene_json import dump
 
 TABLE = {
     "id": "desk",
@@ -143,15 +144,6 @@ def scene(name: str, description: str, blocks: list[dict]) -> dict:
         "person": {"position": [-0.3, 0.3, 0.45]},
         "twins": [TABLE, CABINET, DOOR, DRAWER, BUTTON, SWITCH, BULB, LED, *blocks],
     }
-
-
-def dump(doc: dict) -> str:
-    head = {k: v for k, v in doc.items() if k != "twins"}
-    lines = ["{"] + [f"  {json.dumps(k)}: {json.dumps(v)}," for k, v in head.items()]
-    lines.append('  "twins": [')
-    lines.append(",\n".join("    " + json.dumps(t) for t in doc["twins"]))
-    lines += ["  ]", "}", ""]
-    return "\n".join(lines)
 
 
 def main() -> None:

@@ -17,6 +17,8 @@ import re
 import sys
 from pathlib import Path
 
+from scene_json import dump
+
 X0 = 0.70
 
 BOWL = {"container": True, "graspable": True, "static": False}
@@ -406,15 +408,6 @@ def build(path: Path):
         table["synonyms"] = [tname]
     ordered = [twins[n] for n in list(fixtures) + list(objects) if n in twins] + [table]
     return lang, goal, ordered, fixtures, objects
-
-
-def dump(doc: dict) -> str:
-    head = {k: v for k, v in doc.items() if k != "twins"}
-    lines = ["{"] + [f"  {json.dumps(k)}: {json.dumps(v)}," for k, v in head.items()]
-    lines.append('  "twins": [')
-    lines.append(",\n".join("    " + json.dumps(t) for t in doc["twins"]))
-    lines += ["  ]", "}", ""]
-    return "\n".join(lines)
 
 
 def main() -> None:
