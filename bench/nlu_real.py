@@ -28,6 +28,7 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from studio.cli.parse import parse_batch  # noqa: E402
+from studio.scene import SceneError, load_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = ROOT / "tests" / "data" / "nlu" / "real"
@@ -328,16 +329,47 @@ def safe_scene_path(folder: Path, rel: str) -> Path:
     return path
 
 
+def read_rows(f: Path) -> list[tuple[str, str, dict[str, Any], Path]]:
+    """One corpus file's rows as (source, split, row, scene path); a bad line ends the run."""
+    source, _, split = f.stem.rpartition("_")
+    try:
+        lines = f.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SystemExit(f"{f}: cannot read ({exc})") from None
+    rows = []
+    for k, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            ok = isinstance(row, dict) and isinstance(row.get("text"), str)
+            ok = (
+                ok
+                and isinstance(row.get("scene"), str)
+                and isinstance(row["expected"]["params"], dict)
+            )
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise SystemExit(f"{f}:{k}: not a corpus line ({exc})") from None
+        if not ok:
+            raise SystemExit(f"{f}:{k}: a corpus line needs text, scene and expected.params")
+        rows.append((source or f.stem, split, row, safe_scene_path(f.parent, row["scene"])))
+    return rows
+
+
 def score(files: list[Path], show_errors: bool) -> dict[str, Tally]:
-    rows: list[tuple[str, str, dict[str, Any], Path]] = []
-    for f in files:
-        source, _, split = f.stem.rpartition("_")
-        for line in f.read_text().splitlines():
-            if line.strip():
-                row = json.loads(line)
-                rows.append((source or f.stem, split, row, safe_scene_path(f.parent, row["scene"])))
-    scenes = {p: Scene.load(p) for p in {r[3] for r in rows}}
-    frames = parse_batch((r[2]["text"], str(r[3])) for r in rows)
+    rows = [row for f in files for row in read_rows(f)]
+    scenes: dict[Path, Scene] = {}
+    for *_, path in rows:
+        if path not in scenes:
+            try:
+                load_scene(path)  # the studio's own validation first: one clear line if bad
+            except SceneError as exc:
+                raise SystemExit(str(exc).splitlines()[0]) from None
+            scenes[path] = Scene.load(path)
+    try:
+        frames = list(parse_batch((r[2]["text"], str(r[3])) for r in rows))
+    except SceneError as exc:
+        raise SystemExit(str(exc).splitlines()[0]) from None
     tallies: dict[str, Tally] = {}
     for (source, split, row, path), frame in zip(rows, frames, strict=True):
         scene = scenes[path]

@@ -208,3 +208,31 @@ def test_the_sources_own_target_spots_are_right() -> None:
     assert bench.satisfies(calvin, "right_of", "block_red", (red.x, red.y - 0.10))
     assert bench.satisfies(calvin, "left_of", "block_red", (red.x, red.y + 0.10))
     assert not bench.satisfies(calvin, "right_of", "block_red", (red.x, red.y + 0.10))
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ("not json\n", "not a corpus line"),
+        ('{"text": "x"}\n', "needs text, scene"),
+        ('{"text": "x", "scene": 3, "expected": {"params": {}}}\n', "needs text, scene"),
+        (
+            '{"text": "x", "scene": "../../etc/passwd", "expected": {"params": {}}}\n',
+            "must be inside",
+        ),
+        ('{"text": "x", "scene": "bad.json", "expected": {"params": {}}}\n', "bad.json"),
+    ],
+)
+def test_a_bad_corpus_file_ends_the_run_with_one_line(
+    tmp_path: Path, content: str, message: str
+) -> None:
+    bench = _bench()
+    (tmp_path / "bad.json").write_text(
+        '{"format": "teachin-scene/1", "name": "b", "twins": [{"id": "a"}]}'
+    )
+    corpus = tmp_path / "x_dev.jsonl"
+    corpus.write_text(content)
+    with pytest.raises(SystemExit) as stop:
+        bench.score([corpus], False)
+    text = str(stop.value)
+    assert message in text and "\n" not in text and "Traceback" not in text
