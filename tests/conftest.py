@@ -24,7 +24,7 @@ FAST_MODULES = frozenset(
     {
         "test_alike_dialogue", "test_grounding", "test_imports", "test_joint_dynamics",
         "test_joint_task", "test_kinematic", "test_kinematics", "test_language",
-        "test_layers", "test_nlu_sets", "test_pointing", "test_program", "test_readme",
+        "test_layers", "test_nlu_real_corpus", "test_nlu_sets", "test_pointing", "test_program", "test_readme",
         "test_robustness_numbers", "test_robustness_paths", "test_robustness_sessions",
         "test_scene", "test_scripted_sessions", "test_session", "test_statechart",
         "test_step_clock", "test_storage", "test_task_machine", "test_task_model",

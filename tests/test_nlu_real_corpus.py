@@ -18,8 +18,6 @@ import pytest
 
 from studio.scene import Scene, Twin, load_scene
 
-pytestmark = pytest.mark.fast
-
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = ROOT / "tests" / "data" / "nlu" / "real"
 PHENOMENA = {
