@@ -245,7 +245,7 @@ class Controller(Protocol):
     """One controller that runs an arm and its gripper together (most cells: the
     simulator's physics loop, a robot process over MQTT, the kinematic arm).
 
-    :meth:`Cell.of` makes the engine's :class:`Arm` and :class:`Gripper` of it.
+    :func:`cell_of` makes the engine's :class:`Arm` and :class:`Gripper` of it.
     """
 
     @property

@@ -32,6 +32,8 @@ _DEFAULT_SIZE = (0.05, 0.05, 0.05)
 #: the twins (1,000 twins took 63 s for one ``studio pick``; 10,000 did not finish in
 #: 800 s), and no work cell a person teaches in holds more than a few dozen things.
 MAX_TWINS = 500
+#: The destination that is the person (a hand-over): a place in every scene, at ``person_position``.
+PERSON = "person"
 #: What a twin's ``mesh`` may name: meshes pybullet and trimesh read, or a URDF.
 MESH_SUFFIXES = (".obj", ".stl", ".dae", ".urdf")
 

@@ -5,24 +5,13 @@ from __future__ import annotations
 import json
 
 import pytest
-from cells import new_session
+from cells import new_session, robot_lines, settle
 from cli import studio
 
 from studio.engine.session import Session
 from studio.task.model import Param, Phase
 
 TEACH = ["pick the red cube and put it in the box"]
-
-
-def settle(s: Session, limit: float = 120.0) -> None:
-    t = 0.0
-    while s.busy and t < limit:
-        s.advance(1 / 30)
-        t += 1 / 30
-
-
-def robot_lines(s: Session) -> list[str]:
-    return [t.text for t in s.transcript if t.who == "robot"]
 
 
 def teach(s: Session, text: str = TEACH[0]) -> None:

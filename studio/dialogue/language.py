@@ -34,7 +34,7 @@ from studio.dialogue.slots import (
 )
 from studio.dialogue.tokens import match_at, remove_phrases, tokenize
 from studio.dialogue.vocabulary import Vocabulary
-from studio.scene import Scene
+from studio.scene import PERSON, Scene
 from studio.task.model import Param
 
 INTENTS = (
@@ -50,7 +50,6 @@ INTENTS = (
     "unknown",
 )
 #: The reserved Destination id of a hand-over ("give it to me").
-PERSON = "person"
 _PUNCT = frozenset(",.;!?")
 _JOINERS = frozenset({",", "and", ".", ";", "!"})
 _MODALS = frozenset("can could would will shall should may".split())

@@ -19,10 +19,9 @@ from studio.dialogue.vocabulary import plurals
 from studio.formats.taskfile import Modality
 from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, grasp_width, lifted
 from studio.pose import Pose
-from studio.scene import Scene
+from studio.scene import PERSON, Scene
 from studio.task import model
 from studio.task.model import Param, TaskState
-from studio.world.places import PERSON
 from studio.world.queries import WorldQueries, twin_of
 
 MAX_FORCE = 200.0  # newtons: what the gripper's motors can give

@@ -35,9 +35,9 @@ from studio.motion.collision import CollisionModel
 from studio.motion.planner import the
 from studio.pose import Pose, Wxyz, yaw_of
 from studio.robot import Cell, WorldModel
-from studio.scene import Scene, Twin
+from studio.scene import PERSON, Scene, Twin
 from studio.task.model import Param, TaskState, value
-from studio.world.places import PERSON, free_spot, handover_point, top_level_centre
+from studio.world.places import free_spot, handover_point, top_level_centre
 
 #: How near (rad, any joint) a previewed path must start and end to the real arm's joints.
 FOLLOW_TOLERANCE = 0.01

@@ -35,9 +35,8 @@ from studio.motion.timing import collision_free_blend
 from studio.motion.trajectory import linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, WorldModel
-from studio.scene import Scene
+from studio.scene import PERSON, Scene
 from studio.task.model import Param
-from studio.world.places import PERSON
 
 
 @dataclass

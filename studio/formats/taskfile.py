@@ -32,12 +32,11 @@ from studio.geometry import SurfacePoint
 from studio.grasp import default_force, default_grasp
 from studio.paths import SCENES_DIR
 from studio.pose import Pose, vec3
-from studio.scene import Scene, SceneError, Twin, load_scene
+from studio.scene import PERSON, Scene, SceneError, Twin, load_scene
 from studio.task.model import ORDER, Defaults, Param, TaskState, from_memory, value
 
 FORMAT = "teachin-task/1"
 #: Destination value for handing the object over to the person.
-PERSON = "person"
 POSE_PARAMS = (Param.PRE, Param.G, Param.POST)
 #: How far (metres) a surface point may lie beyond its twin's footprint (pointing is not exact).
 POINT_TOLERANCE = 0.02

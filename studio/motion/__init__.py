@@ -1,1 +1,2 @@
-"""Motion every arm back end shares: joint trajectories, their timing, straight TCP lines."""
+"""Motion every arm back end shares: the collision model, the planner (hub roadmap, then
+OMPL's RRT-Connect), joint trajectories, their timing (TOPP-RA) and straight TCP lines."""

@@ -1,4 +1,4 @@
-"""The robot side of teachin-mqtt/1: any :class:`studio.robot.Robot` served in real time.
+"""The robot side of teachin-mqtt/1: any :class:`studio.robot.Controller` served in real time.
 
 :class:`RobotServer` owns the robot on one thread (pybullet is not thread-safe):
 paho's network thread only queues what arrives, and the loop thread drains the

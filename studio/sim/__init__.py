@@ -1,4 +1,5 @@
-"""The pybullet work cell: world, UR-10 kinematics, simulated robot.
+"""The pybullet work cell: the world and the simulated robot (the UR-10's kinematics are
+:mod:`studio.ur10`, shared with every back end).
 
 pybullet's C code prints its build time on import (on stderr, and other
 builds print on stdout); that would corrupt the JSON the CLI prints and clutter

@@ -1,4 +1,4 @@
-"""The simulated UR-10: the :class:`studio.robot.Robot` interface over a pybullet :class:`World`.
+"""The simulated UR-10: a :class:`studio.robot.Controller` over a pybullet :class:`World`.
 
 A command becomes a *motion*: a generator that sets motor targets once per
 physics step and finally yields its :class:`CommandResult`. ``advance(dt)``
@@ -48,7 +48,7 @@ class _Running:
 
 
 class SimRobot(CommandMotions):
-    """The simulated arm, gripper and cell; implements :class:`studio.robot.Robot`."""
+    """The simulated arm, gripper and cell; a :class:`studio.robot.Controller`."""
 
     def __init__(self, scene: Scene, world: World | None = None) -> None:
         self.scene = scene

@@ -22,9 +22,8 @@ from studio.execution.placement import RETREAT, PickPlace, PlanError, plan_waypo
 from studio.motion.trajectory import joint_waypoints, linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Joints
-from studio.scene import Scene
+from studio.scene import PERSON, Scene
 from studio.ur10.kinematics import LOWER, UPPER, UR10Kinematics
-from studio.world.places import PERSON
 
 #: Speed fractions of the studio's own execution, per kind of motion (its Commands' ``speed``).
 APPROACH_SPEED = 0.5

@@ -15,7 +15,6 @@ from studio.pose import Pose
 from studio.robot import WorldModel
 from studio.scene import Scene, Twin
 
-PERSON = "person"
 HANDOVER_DISTANCE = 0.9
 HANDOVER_HEIGHT = 0.35
 

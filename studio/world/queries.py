@@ -19,9 +19,9 @@ from studio.geometry import SurfacePoint, in_box, support_height, underside
 from studio.grasp import default_grasp
 from studio.pose import Pose, is_vector, vec3
 from studio.robot import WorldModel
-from studio.scene import Scene
+from studio.scene import PERSON, Scene
 from studio.task import model
-from studio.world.places import PERSON, handover_point, spot_beside
+from studio.world.places import handover_point, spot_beside
 from studio.world.pointing import PointingResult, resolve_ray
 
 GUIDE_NEAR = 0.04  # the TCP this close to an object's grasp point counts as "guided onto it"
