@@ -4,7 +4,7 @@ The fast tier (``python -m pytest -m fast -n 2``) is every test of the modules i
 :data:`FAST_MODULES` that needs no physics, browser, broker, wheel, fuzzing or speech:
 the engine, the dialogue, the task model, the formats and the seam on the kinematic arm.
 A test is ``physics`` when it uses the ``sim_robot`` fixture, is parametrised with the
-``sim`` back end, or says so with its own mark; ``tests/test_layers.py`` checks that the
+``sim`` back end, or says so with its own mark; ``tests/house/test_static.py`` checks that the
 tier stays at least :data:`FAST_TIER_MINIMUM` tests.
 """
 

@@ -1,6 +1,6 @@
 """Browser-test support: a running studio, Debian's Chromium through Playwright, page helpers.
 
-Imported by ``tests/test_browser.py`` and ``bench/ui_stream.py`` (not a pytest
+Imported by ``tests/ui/test_browser.py`` and ``bench/ui_stream.py`` (not a pytest
 conftest, so the fast suite never pays for it). Chromium is the system one at
 ``/usr/bin/chromium``; Playwright never downloads a browser. A missing Chromium
 is a failure with a clear message, not a skip: CI installs it.

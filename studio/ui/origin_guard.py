@@ -27,7 +27,7 @@ server) and offers no hook. :func:`guarding` wraps
 viser's own after it. ``ViserServer()`` returns only once its server is bound,
 so the wrapper is in place exactly for that one call. Checked against viser
 1.1.1 / websockets 16; if a viser upgrade stops calling
-``websockets.asyncio.server.serve``, ``tests/test_security_origin.py`` fails.
+``websockets.asyncio.server.serve``, ``tests/ui/test_security_origin.py`` fails.
 """
 
 from __future__ import annotations

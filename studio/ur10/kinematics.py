@@ -9,7 +9,7 @@ The 8-solution solve, the fitting into the joint limits and the choice of the ne
 solution are one numba-compiled closed form (:func:`studio.ur10.ik_kernel.solutions_world`, ~5 us from Python;
 ``ur-analytic-ik``'s C++ call alone took 20-30 us, most of it crossing into Python, and
 our wrapper round it as much again). It returns exactly the library's solutions, in its
-order (``tests/test_kinematics.py`` checks). Our previous scalar closed form
+order (``tests/ur10/test_kinematics.py`` checks). Our previous scalar closed form
 (:func:`ik_tool0_closed_form`) stays for the wrist singularity, where it keeps the current
 wrist turn (the library fixed theta6 = 0), and as the reference ``bench/ik_speed.py``
 compares against. The compiled code is cached on disk (``cache=True``) and loaded at the

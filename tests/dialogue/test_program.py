@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 from cells import new_session, robot_lines, settle
-from cli import studio
+from command import studio
 
 from studio.cli.run import parse_script, play
 from studio.engine.session import Session
@@ -18,7 +18,7 @@ from studio.formats.taskfile import TaskFileError
 from studio.paths import ROOT
 from studio.scene import load_scene
 
-SESSIONS = Path(__file__).parent / "data" / "sessions"
+SESSIONS = Path(__file__).parents[1] / "data" / "sessions"
 
 
 @pytest.fixture()

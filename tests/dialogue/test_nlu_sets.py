@@ -17,7 +17,7 @@ import pytest
 
 from studio.cli.parse import parse_batch
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SETS = sorted((ROOT / "tests" / "data" / "nlu").glob("*.jsonl"))
 MIN_EXACT = 0.95
 #: A ratchet below the 95 % floor: the wrong frames each set may have now. A narrow regression

@@ -18,7 +18,7 @@ import pytest
 
 from studio.scene import Scene, Twin, load_scene
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "tests" / "data" / "nlu" / "real"
 PHENOMENA = {
     "plain",

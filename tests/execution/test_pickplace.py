@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from cli import studio
+from command import studio
 
 from studio.execution.placement import PickPlace
 from studio.execution.skill import Execution, run_blocking

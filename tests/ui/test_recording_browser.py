@@ -38,7 +38,7 @@ from studio.scene import load_scene
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
 SENTENCE = "robot, could you pick this and place it inside the box"
-DATA = Path(__file__).parent / "data" / "recordings"
+DATA = Path(__file__).parents[1] / "data" / "recordings"
 
 
 def click_twin(page, client, session, twin_id: str) -> None:

@@ -1,7 +1,7 @@
 """URScript export and its dry run: shape, golden file, refusals, and the sessions end to end.
 
 The golden file tests/data/paper_task.script is the paper's task (tests/data/paper_task.json)
-exported with a fixed date; regenerate it with ``python tests/test_urscript.py`` after a
+exported with a fixed date; regenerate it with ``python tests/urscript/test_urscript.py`` after a
 deliberate change, and read the diff.
 """
 
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cells import new_cell, new_session
-from cli import studio as run_studio
+from command import studio as run_studio
 
 from studio import __version__
 from studio.cli.run import parse_script as parse_events
@@ -34,7 +34,7 @@ from studio.urscript.export import export_urscript, task_program
 from studio.urscript.parse import ScriptSyntaxError, parse_script
 from studio.urscript.segments import JointMove, LinearMove, ProgramError
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 PAPER_TASK = DATA / "paper_task.json"
 GOLDEN = DATA / "paper_task.script"
 GOLDEN_DATE = "2026-01-01 00:00 UTC"
@@ -67,7 +67,7 @@ def studio(*args: str):
 
 def test_the_paper_task_matches_the_golden_file():
     assert paper_script() == GOLDEN.read_text(), (
-        "the exported program changed: regenerate with `python tests/test_urscript.py` and "
+        "the exported program changed: regenerate with `python tests/urscript/test_urscript.py` and "
         "check the diff"
     )
 

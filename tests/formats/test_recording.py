@@ -24,8 +24,8 @@ from studio.formats.recording import (
 from studio.formats.script import ScriptError, parse_script
 from studio.scene import load_scene
 
-RECORDINGS = sorted((Path(__file__).parent / "data" / "recordings").glob("*.jsonl"))
-SCHEMA = Path(__file__).parent.parent / "static" / "recording.schema.json"
+RECORDINGS = sorted((Path(__file__).parents[1] / "data" / "recordings").glob("*.jsonl"))
+SCHEMA = Path(__file__).parents[2] / "static" / "recording.schema.json"
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import json
 
 import pytest
 from cells import new_session, robot_lines, settle
-from cli import studio
+from command import studio
 
 from studio.engine.session import Session
 from studio.task.model import Param, Phase

@@ -21,7 +21,7 @@ from studio.joint.view_scene import GIZMO_SCALE, HAND_HEIGHT
 pytestmark = pytest.mark.browser
 
 CHROMIUM = Path("/usr/bin/chromium")
-ARTIFACTS = Path(__file__).resolve().parent.parent / "artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
 FLAGS = [
     "--headless=new",
     "--no-sandbox",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from cli import studio
+from command import studio
 
 from studio.cli.run import ScriptError, parse_script
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from cli import studio
+from command import studio
 
 from studio.cli.parse import frame
 from studio.dialogue.language import LanguageModel, Understanding

@@ -35,7 +35,7 @@ from studio.scene import SceneError, load_scene
 
 pytestmark = pytest.mark.fuzz
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 #: One folder for the examples' files (Hypothesis reruns a test body many times per fixture).
 FILES = Path(tempfile.mkdtemp(prefix="teachin-fuzz-"))
 FUZZ = settings(

@@ -11,7 +11,7 @@ import json
 
 import pytest
 from cells import new_session
-from cli import studio
+from command import studio
 
 from studio import jsonio
 from studio.pose import is_number, is_vector

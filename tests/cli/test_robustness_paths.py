@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from cli import studio
+from command import studio
 
 from studio.scene import MAX_TWINS, SceneError, load_scene, scene_from_dict
 

@@ -12,7 +12,7 @@ from studio.cli.run import parse_script, play
 from studio.paths import ROOT
 from studio.scene import load_scene
 
-SESSIONS = sorted((Path(__file__).parent / "data" / "sessions").glob("*.jsonl"))
+SESSIONS = sorted((Path(__file__).parents[1] / "data" / "sessions").glob("*.jsonl"))
 
 
 def subset_mismatches(expected, actual, where=""):
@@ -57,7 +57,9 @@ def test_next_to_a_landmark_lands_beside_it(scene):
         play(
             session,
             parse_script(
-                (Path(__file__).parent / "data" / "sessions" / "beside_landmark.jsonl").read_text()
+                (
+                    Path(__file__).parents[1] / "data" / "sessions" / "beside_landmark.jsonl"
+                ).read_text()
             ),
         )
         ball = session.cell.world.pose_of("red_ball").position

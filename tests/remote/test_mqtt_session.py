@@ -17,7 +17,7 @@ from studio.scene import load_scene
 from studio.task.model import Param
 
 pytestmark = pytest.mark.mqtt
-SESSIONS = Path(__file__).parent / "data" / "sessions"
+SESSIONS = Path(__file__).parents[1] / "data" / "sessions"
 
 
 def remote_session(broker: Broker, cell: str) -> Session:
