@@ -19,13 +19,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from studio.dialogue import lexicon as lx
+from studio.dialogue.relations import REGISTRY, SPATIAL_MARGIN, Anchor, Registry, Relation
 from studio.dialogue.vocabulary import Vocabulary
 from studio.geometry import level_of, support_height, underside
 from studio.pose import Pose, Vec3, vec3
 from studio.scene import Part, Scene, Twin
 
-#: Two positions closer than this (metres) along the measured direction are a tie.
-SPATIAL_MARGIN = 0.03
 #: Sizes within this ratio of the extreme are a tie ("the small cube" of two equal cubes).
 SIZE_TIE = 0.85
 #: Score kept by a candidate that fits the words but is not the best by position or size.
@@ -88,9 +87,17 @@ class Grounding:
 class Grounder:
     """Per-scene geometry and word facts, precomputed so a grounding costs microseconds."""
 
-    def __init__(self, scene: Scene, vocabulary: Vocabulary, robot_view: bool = False) -> None:
-        """``robot_view``: left/right/front/back as the robot sees them (it faces the person)."""
+    def __init__(
+        self,
+        scene: Scene,
+        vocabulary: Vocabulary,
+        robot_view: bool = False,
+        relations: Registry = REGISTRY,
+    ) -> None:
+        """``robot_view``: left/right/front/back as the robot sees them (it faces the person);
+        ``relations``: the registry whose geometry the relation and position words have."""
         self.scene = scene
+        self.relations = relations
         self.vocabulary = vocabulary
         self.twins: dict[str, Twin] = {t.id: t for t in scene.twins}
         self.order = {t.id: k for k, t in enumerate(scene.twins)}
@@ -99,15 +106,15 @@ class Grounder:
             "destination": tuple(t.id for t in scene.twins if t.is_destination),
             "any": tuple(t.id for t in scene.twins),
         }
-        self.person = vec3(scene.person_position)
-        self.base = vec3(scene.robot_base.position)
+        self.person: Vec3 = vec3(scene.person_position)
+        self.base: Vec3 = vec3(scene.robot_base.position)
         fx, fy = self.base[0] - self.person[0], self.base[1] - self.person[1]
         norm = math.hypot(fx, fy) or 1.0
         turn = -1.0 if robot_view else 1.0  # the robot faces the person: its left is their right
         self.person_left = (-fy / norm * turn, fx / norm * turn)  # z-up: left = up x facing
         self.person_front = (-fx / norm * turn, -fy / norm * turn)  # towards the viewer
         m = scene.robot_base.matrix()
-        self.robot_left = (float(m[0, 1]), float(m[1, 1]))
+        self.robot_left: tuple[float, float] = (float(m[0, 1]), float(m[1, 1]))
 
     # ----------------------------------------------------------------- public
     def ground(
@@ -217,35 +224,17 @@ class Grounder:
         if desc.ordinal == -1 and desc.extreme in ("left", "right"):
             desc = replace(desc, ordinal=None)  # "the last one on the right": the right end
         if desc.ordinal:
-            key = self._left if desc.extreme != "right" else (lambda p: -self._left(p))
+            key = self.leftness if desc.extreme != "right" else (lambda p: -self.leftness(p))
             return self._nth(scores, desc.ordinal, key, pos, keys)
-        kind = desc.extreme or ""
-        if kind == "middle":
-            return self._middle(scores, pos, keys)
-        key = self._extreme_key(kind)
-        if key is None:
+        entry = self.relations.get(desc.extreme or "")
+        if entry is None or entry.costs is None:
             return scores
-        values = {i: key(self.position(i, pos)) for i in scores}
-        keys.append({i: -v for i, v in values.items()})
-        best = max(values.values())
-        return _soft(scores, lambda i: values[i] >= best - SPATIAL_MARGIN)
+        costs = entry.costs(self, list(scores), pos)
+        keys.append(costs)
+        best = min(costs.values(), default=0.0)
+        return _soft(scores, lambda i: costs.get(i, math.inf) <= best + entry.tolerance)
 
-    def _extreme_key(self, kind: str):  # noqa: ANN202 - a small position -> number function
-        """A number that is largest for the twin the extreme word means."""
-        return {
-            "left": self._left,
-            "right": lambda p: -self._left(p),
-            "robot_left": lambda p: _dot2(p, self.robot_left),
-            "robot_right": lambda p: -_dot2(p, self.robot_left),
-            "near_person": lambda p: -_dist(p, self.person),
-            "far_person": lambda p: _dist(p, self.person),
-            "near_robot": lambda p: -_dist(p, self.base),
-            "far_robot": lambda p: _dist(p, self.base),
-            "low": lambda p: -p[2],
-            "high": lambda p: p[2],
-        }.get(kind)
-
-    def _left(self, p: Vec3) -> float:
+    def leftness(self, p: Vec3) -> float:
         """How far to the person's left a point is."""
         return (p[0] - self.person[0]) * self.person_left[0] + (
             p[1] - self.person[1]
@@ -268,17 +257,7 @@ class Grounder:
             scores, lambda i: abs(key(self.position(i, pos)) - target) < SPATIAL_MARGIN, floor=0.3
         )
 
-    def _middle(
-        self, scores: dict[str, float], pos: Mapping[str, Vec3], keys: list[dict[str, float]]
-    ) -> dict[str, float]:
-        row = self._row(list(scores), pos)
-        ranked = sorted(row, key=lambda i: -self._left(self.position(i, pos)))
-        k = len(ranked)
-        middle = set(ranked[(k - 1) // 2 : k // 2 + 1])
-        keys.append({i: abs(n - (k - 1) / 2) for n, i in enumerate(ranked)})
-        return _soft(scores, lambda i: i in middle)
-
-    def _row(self, ids: list[str], pos: Mapping[str, Vec3]) -> list[str]:
+    def row(self, ids: list[str], pos: Mapping[str, Vec3]) -> list[str]:
         """The alike things a "middle" is counted among: those on one support, when one support
         holds three or more of them (the middle cup of the three on the table, not counting the
         one on the shelf); else all of them."""
@@ -295,29 +274,26 @@ class Grounder:
         pos: Mapping[str, Vec3],
         keys: list[dict[str, float]],
     ) -> dict[str, float]:
-        if desc.relation == "between":
+        entry = self.relations.get(desc.relation or "")
+        if entry is not None and entry.arity == 2:
             return self._between(scores, desc, pos, keys)
-        anchors, anchor_ids = self._anchors(desc.landmark, pos)
-        if not anchors:
+        anchors = self._anchors(desc.landmark, pos)
+        if entry is None or not anchors:
             return scores
+        anchor_ids = {a.id for a in anchors}
+        part = _part(desc)
         fitting = {
             i: s
             for i, s in scores.items()
             if i not in anchor_ids
-            and self._satisfies(
-                desc.relation or "", self.position(i, pos), anchors, anchor_ids, i, _part(desc)
-            )
+            and self._satisfies(entry, self.position(i, pos), anchors, i, part)
         }
         if not fitting:
-            return (
-                scores
-                if desc.relation in ("near", "far")
-                else {i: s * RELAXED for i, s in scores.items()}
-            )
-        if desc.relation == "in":
+            return scores if entry.fits is None else {i: s * RELAXED for i, s in scores.items()}
+        if not entry.ranks:
             return fitting
-        dist = {i: min(_dist(self.position(i, pos), a) for a in anchors) for i in fitting}
-        sign = -1.0 if desc.relation == "far" else 1.0
+        dist = {i: min(_dist(self.position(i, pos), a.position) for a in anchors) for i in fitting}
+        sign = float(entry.ranks)
         keys.append({i: sign * d for i, d in dist.items()})
         best = min(sign * d for d in dist.values())
         return _soft(fitting, lambda i: sign * dist[i] <= best + SPATIAL_MARGIN)
@@ -331,8 +307,8 @@ class Grounder:
     ) -> dict[str, float]:
         """'between the mug and the box': on the segment joining the two landmarks (within half its
         length of it), ranked by the distance to it."""
-        a_ids = self._anchors(desc.landmark, pos)[1]
-        b_ids = self._anchors(desc.landmark2, pos)[1]
+        a_ids = {a.id for a in self._anchors(desc.landmark, pos) if a.id is not None}
+        b_ids = {a.id for a in self._anchors(desc.landmark2, pos) if a.id is not None}
         if not a_ids or not b_ids:
             return scores
         a, b = self.position(sorted(a_ids)[0], pos), self.position(sorted(b_ids)[0], pos)
@@ -344,54 +320,34 @@ class Grounder:
         best = min(off[i] or 0.0 for i in fitting)
         return _soft(fitting, lambda i: (off[i] or 0.0) <= best + SPATIAL_MARGIN)
 
-    def _anchors(
-        self, landmark: Description | str | None, pos: Mapping[str, Vec3]
-    ) -> tuple[list[Vec3], set[str]]:
+    def _anchors(self, landmark: Description | str | None, pos: Mapping[str, Vec3]) -> list[Anchor]:
+        """The landmark's grounding: the person, the robot, or every twin tied for best."""
         if landmark == "person":
-            return [self.person], set()
+            return [Anchor(None, self.person)]
         if landmark == "robot":
-            return [self.base], set()
+            return [Anchor(None, self.base)]
         if not isinstance(landmark, Description):
-            return [], set()
+            return []
         g = self.ground(landmark, "any", pos)
         tied = (
             [c for c, s in zip(g.candidates, g.scores, strict=True) if s >= g.scores[0] - TIE]
             if g.candidates
             else []
         )
-        return [self.position(c, pos) for c in tied], set(tied)
+        return [Anchor(c, self.position(c, pos)) for c in tied]
 
     def _satisfies(
-        self,
-        relation: str,
-        p: Vec3,
-        anchors: list[Vec3],
-        anchor_ids: set[str],
-        twin_id: str,
-        part: str | None = None,
+        self, entry: Relation, p: Vec3, anchors: list[Anchor], twin_id: str, part: str | None
     ) -> bool:
-        if relation in ("near", "far"):
-            return True
-        if relation == "in":
-            return any(self._holds(a, twin_id, p, part) for a in anchor_ids)
-        if relation == "under":  # within the landmark's footprint, lower than it
-            return any(self._inside(p, a) and p[2] < self.twins[a].position[2] for a in anchor_ids)
-        for a in anchors:
-            d = {
-                "left_of": self._left(p) - self._left(a),
-                "right_of": self._left(a) - self._left(p),
-                "in_front_of": _dot2((p[0] - a[0], p[1] - a[1], 0.0), self.person_front),
-                "behind": -_dot2((p[0] - a[0], p[1] - a[1], 0.0), self.person_front),
-            }.get(relation, 0.0)
-            if d > SPATIAL_MARGIN / 2:
-                return True
-        return False
+        """Whether the twin at ``p`` stands in the entry's relation to one of the anchors."""
+        fits = entry.fits
+        return fits is None or any(fits(self, twin_id, p, a, part) for a in anchors)
 
-    def _holds(self, holder_id: str, twin_id: str, p: Vec3, part: str | None = None) -> bool:
+    def holds(self, holder_id: str, twin_id: str, p: Vec3, part: str | None = None) -> bool:
         """Whether the thing rests in or on the holder: a container around it, or the highest
         surface under it (the jar on the rack is not "on the table" the rack stands on); on a
         rack's named level ("the cube on the middle shelf"), on that board."""
-        if not self._inside(p, holder_id):
+        if not self.inside(p, holder_id):
             return False
         holder = self.twins[holder_id]
         if holder.shelving and part is not None and holder.part_ids and part in holder.part_ids:
@@ -401,7 +357,7 @@ class Grounder:
             return True
         return self.support(twin_id, {twin_id: p})[:1] == (holder_id,)
 
-    def _inside(self, p: Vec3, holder_id: str) -> bool:
+    def inside(self, p: Vec3, holder_id: str) -> bool:
         """Whether a point lies over a twin's footprint (the cube *in the tray*, *on the plate*)."""
         h = self.twins[holder_id]
         yaw = math.radians(h.yaw)
@@ -415,7 +371,7 @@ class Grounder:
         tops = {
             s: self._top_under(s, p)
             for s in self.pools["destination"]
-            if s != twin_id and self.twins[s].surface and self._inside(p, s)
+            if s != twin_id and self.twins[s].surface and self.inside(p, s)
         }
         under = [s for s, top in tops.items() if top is not None and top <= p[2] + 1e-6]
         return tuple(sorted(under, key=lambda s: -(tops[s] or 0.0)))

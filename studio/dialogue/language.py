@@ -24,6 +24,7 @@ from studio.dialogue import lexicon as lx
 from studio.dialogue.grounding import TIE, Description, Grounder
 from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
+from studio.dialogue.relations import REGISTRY, Registry
 from studio.dialogue.slots import (
     take_approach,
     take_measures,
@@ -121,12 +122,14 @@ class Understanding:
 class LanguageModel:
     """Understands utterances about one scene; built once per scene (the vocabulary is precomputed)."""
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, relations: Registry = REGISTRY) -> None:
+        """``relations``: the registry of relation and position words and their geometry."""
         self.scene = scene
-        self.vocabulary = Vocabulary(scene)
-        self.grounder = Grounder(scene, self.vocabulary)
-        self.robot_view = Grounder(scene, self.vocabulary, robot_view=True)
-        self.reader = NounPhraseReader(self.vocabulary)
+        self.relations = relations
+        self.vocabulary = Vocabulary(scene, relations.words())
+        self.grounder = Grounder(scene, self.vocabulary, relations=relations)
+        self.robot_view = Grounder(scene, self.vocabulary, robot_view=True, relations=relations)
+        self.reader = NounPhraseReader(self.vocabulary, relations)
         self.roles = RoleReader(self.reader, self._guess_role)
         self.splitter = MoveSplitter(self.reader)
         self._keep = frozenset(chain.from_iterable(self.vocabulary.nouns))
@@ -434,7 +437,8 @@ class LanguageModel:
             else None
         )
         support = self.grounder.support(anchor, positions)
-        if desc.relation == "under":  # "under the bench": what is below it, if there is room
+        entry = self.relations.get(desc.relation or "")
+        if entry is not None and entry.below:  # "under the bench": what is below it, with room
             support = self.grounder.room_under(anchor, support, positions)
         return Reference(
             phrase.text,
@@ -460,7 +464,7 @@ class LanguageModel:
         there = {
             c
             for c in obj.candidates
-            if self.grounder._holds(dest.best, c, self.grounder.position(c, positions or {}))
+            if self.grounder.holds(dest.best, c, self.grounder.position(c, positions or {}))
         }
         return _dropping(obj, there) if there and len(there) < len(obj.candidates) else obj
 

@@ -15,30 +15,13 @@ from dataclasses import dataclass, field, replace
 
 from studio.dialogue import lexicon as lx
 from studio.dialogue.grounding import Description
+from studio.dialogue.relations import REGISTRY, Registry
 from studio.dialogue.tokens import match_at
 from studio.dialogue.vocabulary import Vocabulary
 
 _COPULA = frozenset({"is", "are", "was"})
 _RELATIVE = lx.phrases("that is", "which is", "that are", "which are", "that sits", "that", "which")
 _COLOUR_MODIFIERS = frozenset("light dark bright pale deep".split())
-_RELATION_PHRASES = tuple(p for p, _ in lx.RELATIONS)
-_POSITION_PHRASES = tuple(p for p, _ in lx.POSITION_PHRASES)
-#: first words of a Destination preposition, a relation or a position phrase
-_PLACE_STARTS = frozenset(p[0] for p in (*lx.DEST_PREPS, *_RELATION_PHRASES, *_POSITION_PHRASES))
-_BETWEEN = lx.phrases("between", "in between", "that is between", "which is between")
-#: Sides of a twin with no declared parts: "the front of the table" is a spot on it.
-_SIDES = {
-    "front": "front",
-    "back": "back",
-    "rear": "back",
-    "left": "left",
-    "right": "right",
-    "middle": "middle",
-    "centre": "middle",
-    "center": "middle",
-}
-#: Nouns a side word may take: "the right side of the toolbox", "the toolbox's left half".
-_SIDE_NOUNS = frozenset({"side", "half", "part", "end", "portion", "section", "area"})
 _EXCEPT = lx.phrases("but", "except", "except for", "other than", "apart from", "but not", "save")
 _ANYTHING = frozenset("anything something whatever".split())
 _CONTAINED_PREPS = frozenset({"in", "inside", "on", "within"})
@@ -81,11 +64,30 @@ class Roles:
     )
 
 
-class NounPhraseReader:
-    """Reads noun phrases with one scene's vocabulary."""
+class RelationWords:
+    """The words of a relation registry, as the reader matches them."""
 
-    def __init__(self, vocabulary: Vocabulary) -> None:
+    def __init__(self, registry: Registry) -> None:
+        self.relations = tuple(p for p, _ in registry.relations)
+        self.relation_kind = dict(registry.relations)
+        self.positions = tuple(p for p, _ in registry.positions)
+        self.position_kind = dict(registry.positions)
+        self.extremes = registry.extremes
+        self.between = registry.phrases_of(2)
+        self.sides = dict(registry.sides)
+        self.part_words = registry.part_words
+        #: first words of a Destination preposition, a relation or a position phrase
+        self.place_starts = frozenset(
+            p[0] for p in (*lx.DEST_PREPS, *self.relations, *self.positions)
+        )
+
+
+class NounPhraseReader:
+    """Reads noun phrases with one scene's vocabulary and one registry's relation words."""
+
+    def __init__(self, vocabulary: Vocabulary, registry: Registry = REGISTRY) -> None:
         self.vocabulary = vocabulary
+        self.words = RelationWords(registry)
 
     def read(
         self,
@@ -123,7 +125,7 @@ class NounPhraseReader:
             if noun and self._compound_modifier(tokens, j, noun[0]):
                 j += noun[0]  # "the coffee table": the head is "table", not "coffee"
                 continue
-            height = w in lx.EXTREMES and max(noun[1].values()) < 1.0 if noun else False
+            height = w in self.words.extremes and max(noun[1].values()) < 1.0 if noun else False
             if noun and (
                 noun[0] > 1
                 or not (self._is_modifier(w) or height)  # "the top pot": "top" of "table top"
@@ -152,10 +154,10 @@ class NounPhraseReader:
                 mods["shapes"].append(w)
             elif w in lx.ORDINALS:
                 ordinal = lx.ORDINALS[w]
-            elif w in lx.EXTREMES and not (
+            elif w in self.words.extremes and not (
                 w in ("left", "right", "back", "front") and _followed_by(tokens, j, "of")
             ):
-                extreme = lx.EXTREMES[w]
+                extreme = self.words.extremes[w]
             elif w in ("other", "another"):
                 other = True
             elif self._skippable(tokens, j, unknown_mods):
@@ -250,7 +252,7 @@ class NounPhraseReader:
         w = tokens[j]
         if w in lx.INTENSIFIERS:
             return j + 1 < len(tokens) and (
-                tokens[j + 1] in lx.EXTREMES or tokens[j + 1] in lx.SIZES
+                tokens[j + 1] in self.words.extremes or tokens[j + 1] in lx.SIZES
             )
         unknown = w.isalpha() and w not in self.vocabulary.known
         if not unknown or skipped >= 2:
@@ -275,7 +277,11 @@ class NounPhraseReader:
         if first is None or self.vocabulary.nouns.get(tuple(tokens[j : j + n + after[0]])):
             return False  # the two words are one name ("rubber duck")
         partial = max(first[1].values()) < 1.0
-        if partial and n == 1 and (tokens[j] in lx.EXTREMES or self._is_modifier(tokens[j])):
+        if (
+            partial
+            and n == 1
+            and (tokens[j] in self.words.extremes or self._is_modifier(tokens[j]))
+        ):
             return False  # "the top pot": a height, though "table top" names the table
         return partial or not set(first[1]) & set(after[1])
 
@@ -335,13 +341,13 @@ class NounPhraseReader:
         between = None if places else self._between(tokens, k, desc)
         if between is not None:
             return between
-        position = match_at(tokens, k, _POSITION_PHRASES)
+        position = match_at(tokens, k, self.words.positions)
         after = k + len(position) if position else k
         if position and (self._more_phrase(tokens, after) or _followed_by(tokens, after - 1, "of")):
             position = None  # "on the left tray", "in the middle of the table": the next phrase
-        relation = match_at(tokens, k, _RELATION_PHRASES)
+        relation = match_at(tokens, k, self.words.relations)
         if position and (not relation or len(position) >= len(relation)):
-            kind = dict(lx.POSITION_PHRASES)[position]
+            kind = self.words.position_kind[position]
             if kind.startswith(("near_", "far_")) or desc.extreme is None:
                 return _with(
                     desc,
@@ -350,7 +356,7 @@ class NounPhraseReader:
                     else desc.extreme,
                 ), k + len(position)
         if relation and not places:
-            kind = dict(lx.RELATIONS)[relation]
+            kind = self.words.relation_kind[relation]
             landmark, end = self._landmark(tokens, k + len(relation))
             if landmark is not None:
                 return _with(desc, relation=kind, landmark=landmark), end
@@ -392,17 +398,17 @@ class NounPhraseReader:
                     )
                     return self._part_phrase(tokens, i, j + noun[0] + after[0], desc)
             k = j + noun[0]  # "the toolbox's right side" (from "the toolbox right side")
-            side = _SIDES.get(tokens[k]) if k + 1 < len(tokens) else None
+            side = self.words.sides.get(tokens[k]) if k + 1 < len(tokens) else None
             scene = self.vocabulary.scene
             if (
                 side
-                and tokens[k + 1] in _SIDE_NOUNS
+                and tokens[k + 1] in self.words.part_words
                 and any(scene.twin(t).is_destination for t in noun[1])
             ):
                 desc = Description(nouns=tuple(sorted(noun[1].items())), part=side)
                 return self._part_phrase(tokens, i, k + 2, desc)
-        side = _SIDES.get(tokens[j]) if j < len(tokens) and tokens[i] == "the" else None
-        of = j + 2 if j + 1 < len(tokens) and tokens[j + 1] in _SIDE_NOUNS else j + 1
+        side = self.words.sides.get(tokens[j]) if j < len(tokens) and tokens[i] == "the" else None
+        of = j + 2 if j + 1 < len(tokens) and tokens[j + 1] in self.words.part_words else j + 1
         if side is None or tokens[of : of + 1] != ["of"] or (i and tokens[i - 1] == "to"):
             return None  # "to the left of the bottle" is beside the bottle, not a side of it
         whole, end = self._of_whole(tokens, of)
@@ -438,7 +444,7 @@ class NounPhraseReader:
         self, tokens: Sequence[str], k: int, desc: Description
     ) -> tuple[Description, int] | None:
         """'... between the mug and the box' (also "in between"): two landmarks."""
-        found = match_at(tokens, k, _BETWEEN)
+        found = match_at(tokens, k, self.words.between)
         if found is None:
             return None
         first, end = self._landmark(tokens, k + len(found))
@@ -546,7 +552,7 @@ class RoleReader:
                 if not (t == "over" and prep and last_verb not in _HANDING):
                     i += 1
                     continue
-            relation = match_at(tokens, i, _RELATION_PHRASES) if prep else None
+            relation = match_at(tokens, i, self.reader.words.relations) if prep else None
             if relation and prep and self.reader.part_at(tokens, i + len(prep)):
                 relation = None  # "at the back of the table": a side of the table, not behind it
             if prep and not (relation and len(relation) > len(prep)):
@@ -604,14 +610,16 @@ class RoleReader:
             desc, end = between
             words = " ".join(tokens[i:end])
             return Phrase(words, _with(desc, text=words)), end
-        relation = match_at(tokens, i, _RELATION_PHRASES)
+        relation = match_at(tokens, i, self.reader.words.relations)
         if relation is None:
             return None
         landmark, end = self.reader._landmark(tokens, i + len(relation))
         if not isinstance(landmark, Description):
             return None
         words = " ".join(tokens[i:end])
-        desc = Description(text=words, relation=dict(lx.RELATIONS)[relation], landmark=landmark)
+        desc = Description(
+            text=words, relation=self.reader.words.relation_kind[relation], landmark=landmark
+        )
         return Phrase(words, desc), end
 
     def _after_source(self, tokens: Sequence[str], i: int) -> int | None:
@@ -624,11 +632,11 @@ class RoleReader:
 
     def _goals_after(self, tokens: Sequence[str], i: int) -> int:
         """How many Destination prepositions follow ``i`` (each starting a phrase)."""
-        positions = _POSITION_PHRASES
-        relations = _RELATION_PHRASES
+        positions = self.reader.words.positions
+        relations = self.reader.words.relations
         count, k = 0, i + 1
         while k < len(tokens):
-            if tokens[k] not in _PLACE_STARTS:
+            if tokens[k] not in self.reader.words.place_starts:
                 k += 1
                 continue
             skip = match_at(tokens, k, relations) or match_at(tokens, k, positions)
@@ -640,12 +648,11 @@ class RoleReader:
             k += len(skip or prep or (tokens[k],))
         return count
 
-    @staticmethod
-    def _later_prep(tokens: Sequence[str], i: int) -> bool:
+    def _later_prep(self, tokens: Sequence[str], i: int) -> bool:
         """Whether a Destination preposition follows (one inside "next to" does not count)."""
         k = i + 1
         while k < len(tokens):
-            relation = match_at(tokens, k, _RELATION_PHRASES)
+            relation = match_at(tokens, k, self.reader.words.relations)
             if relation:
                 k += len(relation)
             elif match_at(tokens, k, lx.DEST_PREPS):

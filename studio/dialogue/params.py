@@ -15,6 +15,7 @@ from typing import Any
 from studio.dialogue import replies
 from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
+from studio.dialogue.relations import Relation
 from studio.dialogue.vocabulary import plurals
 from studio.dialogue.world_queries import WorldQueries, twin_of
 from studio.grasp import MAX_GRASP_WIDTH, can_grasp, default_grasp, grasp_width, lifted
@@ -187,8 +188,9 @@ class ParameterBuilder:
     ) -> Any:
         if ref is None:
             return None
-        if ref.beside is not None and ref.beside[0] == "under" and not ref.deictic:
-            return self._under(ref, ref.beside[1], _object_of(out, state), out)
+        entry = self.language.relations.get(ref.beside[0]) if ref.beside is not None else None
+        if ref.beside is not None and entry is not None and entry.below and not ref.deictic:
+            return self._under(ref, entry, ref.beside[1], _object_of(out, state), out)
         if ref.candidates and ref.candidates[0] == PERSON:
             return PERSON
         if ref.deictic:
@@ -196,23 +198,27 @@ class ParameterBuilder:
         ids = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).is_destination]
         if not ids:
             return None
+        view = self.language.robot_view if ref.robot_view else self.language.grounder
         if ref.part is not None and not ref.ambiguous:
-            view = self.language.robot_view if ref.robot_view else self.language.grounder
             side = view.side_axis(ref.part)
             return self.where.part_spot(ids[0], ref.part, side, _object_of(out, state))
         beside = ref.beside
-        if beside and ref.between and self.scene.twin(ids[0]).surface:
-            return self.where.spot_between(ids[0], beside[1], ref.between)
         if beside and self.scene.has(beside[1]) and self.scene.twin(ids[0]).surface:
+            # "to the right of the radio": a free spot that side of it, on what it stands on
+            landmarks = (beside[1], ref.between) if ref.between else (beside[1],)
+            if entry is not None and entry.spot is not None and len(landmarks) == entry.arity:
+                return entry.spot(self.where, ids[0], landmarks, _object_taught(state), view)
             return self.where.spot_beside(ids[0], beside[1], _object_taught(state))
         return model.Candidates(tuple(ids)) if ref.ambiguous and len(ids) > 1 else ids[0]
 
-    def _under(self, ref: Reference, landmark: str, obj: str | None, out: Built) -> Any:
+    def _under(
+        self, ref: Reference, entry: Relation, landmark: str, obj: str | None, out: Built
+    ) -> Any:
         """'under the bench': a spot on what is below it, or a reply saying there is no room."""
         surfaces = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).surface]
         spot = (
-            self.where.spot_under(surfaces[0], landmark, obj)
-            if surfaces and self.scene.has(landmark)
+            entry.spot(self.where, surfaces[0], (landmark,), obj, self.language.grounder)
+            if surfaces and self.scene.has(landmark) and entry.spot is not None
             else None
         )
         name = replies.describe(self.scene, landmark)

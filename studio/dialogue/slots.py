@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from studio.dialogue import lexicon as lx
+from studio.dialogue.relations import REGISTRY
 from studio.dialogue.tokens import match_at, number, remove_phrases
 
 _NUMBER_ONLY_BEFORE_UNIT = frozenset({"a", "an", "one"})
@@ -91,7 +92,9 @@ def take_perspective(tokens: list[str]) -> tuple[str | None, list[str]]:
             continue
         for view, options in lx.PERSPECTIVES.items():
             found = match_at(tokens, i, options)
-            after_relation = i > 0 and (tokens[i - 1] in lx.EXTREMES or tokens[i - 1] in _DISTANCE)
+            after_relation = i > 0 and (
+                tokens[i - 1] in REGISTRY.extremes or tokens[i - 1] in _DISTANCE
+            )
             if found and not after_relation and _ends_clause(tokens, i + len(found)):
                 return view, tokens[:i] + tokens[i + len(found) :]
     return None, tokens
@@ -261,7 +264,7 @@ def _down_at_the_end(tokens: Sequence[str]) -> bool:
         return False
     k = len(tokens) - 1 - list(reversed(tokens)).index("down")
     rest = [t for t in tokens[k + 1 :] if t not in lx.CLAUSE_BREAKS]
-    return not rest or match_at(rest, 0, [p for p, _ in lx.RELATIONS]) is not None
+    return not rest or match_at(rest, 0, [p for p, _ in REGISTRY.relations]) is not None
 
 
 def _clauses(tokens: Sequence[str]) -> list[tuple[list[str], str]]:

@@ -18,6 +18,7 @@ from rapidfuzz import process
 from rapidfuzz.distance import OSA
 
 from studio.dialogue import lexicon as lx
+from studio.dialogue.relations import REGISTRY
 from studio.dialogue.tokens import tokenize
 from studio.scene import Scene
 
@@ -49,7 +50,7 @@ def colour_words(colour: str | None) -> frozenset[str]:
 class Vocabulary:
     """Scene nouns and colours, and the set of words the grammar understands."""
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, extra_words: frozenset[str] = frozenset()) -> None:
         self.scene = scene
         self.nouns: dict[tuple[str, ...], dict[str, float]] = {}
         for twin in scene.twins:
@@ -79,7 +80,13 @@ class Vocabulary:
             chain.from_iterable(self.parts)
         )
         self.targets = _ordered(noun_words, scene_colours, _lexicon_content_words())
-        self.known = frozenset(self.targets) | lx.FUNCTION_WORDS | _lexicon_all_words() | lx.COLOURS
+        self.known = (
+            frozenset(self.targets)
+            | lx.FUNCTION_WORDS
+            | _lexicon_all_words()
+            | lx.COLOURS
+            | extra_words
+        )
         self._corrections: dict[str, str] = {}
 
     def _add_noun(self, twin_id: str, words: tuple[str, ...]) -> None:
@@ -175,7 +182,7 @@ def _lexicon_content_words() -> frozenset[str]:
             lx.FIRM,
             lx.SIZES,
             lx.SHAPES,
-            lx.EXTREMES,
+            REGISTRY.extremes,
             lx.ORDINALS,
             lx.LENGTH_UNITS,
             lx.FORCE_UNITS,
@@ -239,13 +246,14 @@ def _lexicon_all_words() -> frozenset[str]:
         *lx.COMMANDS.values(),
         *lx.APPROACHES.values(),
         *lx.POSE_LABELS.values(),
-        (p for p, _ in lx.RELATIONS),
-        (p for p, _ in lx.POSITION_PHRASES),
+        (p for p, _ in REGISTRY.relations),
+        (p for p, _ in REGISTRY.positions),
+        REGISTRY.phrases_of(2),
     ]
     words = set(chain.from_iterable(chain.from_iterable(groups)))
     words |= (
         set(lx.NUMBER_WORDS) | lx.DETERMINERS | lx.OBJECT_PRONOUNS | lx.PARTICLES | lx.NEGATIONS
     )
     words |= lx.SUBJECT_VERBS | lx.CRUSH_WORDS | lx.TOO | lx.INTENSIFIERS | set(lx.LEADING_COMMANDS)
-    words |= _lexicon_content_words()
+    words |= _lexicon_content_words() | REGISTRY.words()
     return frozenset(words)

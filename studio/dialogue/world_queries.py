@@ -81,12 +81,19 @@ class WorldQueries:
         local = Pose(vec3(xyz)).relative_to(self.pose(twin_id))
         return SurfacePoint(twin_id, local.position)
 
-    def spot_beside(self, surface_id: str, landmark_id: str, object_id: str | None) -> SurfacePoint:
-        """'next to the mug': a point on the surface beside the landmark, for the object taught."""
+    def spot_beside(
+        self,
+        surface_id: str,
+        landmark_id: str,
+        object_id: str | None,
+        towards: tuple[float, float] | None = None,
+    ) -> SurfacePoint:
+        """'next to the mug': a point on the surface beside the landmark, for the object taught;
+        ``towards`` (a floor-plan direction): on that side of it ("to the right of the mug")."""
         scene = self.scene
         known = object_id is not None and scene.has(object_id)
         obj = scene.twin(object_id) if known and object_id is not None else scene.graspable[0]
-        x, y = spot_beside(self.world, scene, scene.twin(landmark_id), obj)
+        x, y = spot_beside(self.world, scene, scene.twin(landmark_id), obj, towards)
         top = self.pose(surface_id).position[2] + scene.twin(surface_id).size[2] / 2
         return self.surface_point(surface_id, (x, y, top))
 

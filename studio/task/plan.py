@@ -379,8 +379,16 @@ def free_spot(world: WorldModel, scene: Scene, surface: Twin, obj: Twin) -> tupl
     return best
 
 
-def spot_beside(world: WorldModel, scene: Scene, landmark: Twin, obj: Twin) -> tuple[float, float]:
-    """A point next to ``landmark`` ("next to the mug"): the clear, reachable side nearest the robot."""
+def spot_beside(
+    world: WorldModel,
+    scene: Scene,
+    landmark: Twin,
+    obj: Twin,
+    towards: tuple[float, float] | None = None,
+) -> tuple[float, float]:
+    """A point next to ``landmark`` ("next to the mug"): the clear, reachable side nearest the
+    robot; with ``towards`` (a floor-plan direction), a side within 60 degrees of it if one is
+    clear ("to the left of the mug"), else any side."""
     lp = world.pose_of(landmark.id).position
     gap = max(landmark.size[:2]) / 2 + max(obj.size[:2]) / 2 + 0.04
     others = [(world.pose_of(t.id).position, max(t.size[:2]) / 2) for t in scene.twins
@@ -389,6 +397,8 @@ def spot_beside(world: WorldModel, scene: Scene, landmark: Twin, obj: Twin) -> t
     best, best_score = None, -1e9
     for k in range(12):
         a = 2 * math.pi * k / 12
+        if towards is not None and math.cos(a) * towards[0] + math.sin(a) * towards[1] < 0.5:
+            continue
         x, y = lp[0] + gap * math.cos(a), lp[1] + gap * math.sin(a)
         r = math.hypot(x - bx, y - by)
         if not 0.4 <= r <= 1.0:
@@ -397,6 +407,8 @@ def spot_beside(world: WorldModel, scene: Scene, landmark: Twin, obj: Twin) -> t
         score = min(clear, 0.15) - 0.1 * abs(r - 0.7)
         if clear > max(obj.size[:2]) / 2 + 0.01 and score > best_score:
             best, best_score = (float(x), float(y)), score
+    if best is None and towards is not None:
+        return spot_beside(world, scene, landmark, obj)
     return best if best is not None else (float(lp[0]), float(lp[1]))
 
 
