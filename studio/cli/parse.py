@@ -19,7 +19,9 @@ from typing import Any, TextIO
 
 from studio import jsonio
 from studio.cli import fail
+from studio.dialogue.forms import form_of
 from studio.dialogue.language import PERSON, LanguageModel, Reference, Understanding
+from studio.dialogue.logical_form import render
 from studio.dialogue.params import bounded_lift
 from studio.grasp import default_grasp, lifted
 from studio.scene import SceneError, load_scene
@@ -33,18 +35,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--batch", metavar="FILE.jsonl", help='read {"text", "scene"} lines, write one frame a line'
     )
+    parser.add_argument(
+        "--form",
+        action="store_true",
+        help="print the logical form (what the words mean, before grounding) instead of the frame;"
+        ' with --batch, add it to each frame as "form"',
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     if args.batch:
-        return _run_batch(Path(args.batch), args.scene, sys.stdout)
+        return _run_batch(Path(args.batch), args.scene, sys.stdout, args.form)
     if args.text is None:
         return fail("parse", "give an utterance, or --batch FILE.jsonl")
     try:
         model = LanguageModel(load_scene(args.scene))
     except SceneError as exc:
         return fail("parse", str(exc))
-    print(json.dumps(program_frame(model.understand_moves(args.text), model)))
+    moves = model.understand_moves(args.text)
+    print(render(form_of(moves)) if args.form else json.dumps(program_frame(moves, model)))
     return 0
 
 
@@ -101,27 +110,34 @@ def _poses(u: Understanding, model: LanguageModel, obj: str | None) -> dict[str,
     return out
 
 
-def _run_batch(path: Path, default_scene: str | None, out: TextIO) -> int:
+def _run_batch(path: Path, default_scene: str | None, out: TextIO, form: bool = False) -> int:
     try:
         lines = path.read_text(encoding="utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         return fail("parse", f"cannot read {path}: {exc}")
     try:
-        for item in parse_batch(_records(lines, path, default_scene)):
+        for item in parse_batch(_records(lines, path, default_scene), form):
             out.write(json.dumps(item) + "\n")
     except (SceneError, ValueError) as exc:
         return fail("parse", str(exc))
     return 0
 
 
-def parse_batch(records: Iterable[tuple[str, str | None]]) -> Iterator[dict[str, Any]]:
-    """Frames for ``(text, scene path)`` pairs, each scene's model built once."""
+def parse_batch(
+    records: Iterable[tuple[str, str | None]], form: bool = False
+) -> Iterator[dict[str, Any]]:
+    """Frames for ``(text, scene path)`` pairs, each scene's model built once; ``form``: with
+    the logical form of each as ``"form"``."""
     models: dict[str | None, LanguageModel] = {}
     for text, scene in records:
         if scene not in models:
             models[scene] = LanguageModel(load_scene(scene))
         model = models[scene]
-        yield program_frame(model.understand_moves(text), model)
+        moves = model.understand_moves(text)
+        item = program_frame(moves, model)
+        if form:
+            item["form"] = render(form_of(moves))
+        yield item
 
 
 def _records(

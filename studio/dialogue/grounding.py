@@ -61,6 +61,8 @@ class Description:
     anything: bool = False  # "anything (but the red cube)": every twin of the role fits
     #: words the grammar read past without meaning ("acme" in "the acme red cube"), to mention
     set_aside: tuple[str, ...] = field(default=(), compare=False)
+    #: the head noun as said ("cube", "coffee table"), for the logical form
+    head: str | None = field(default=None, compare=False)
 
     @property
     def says_anything(self) -> bool:

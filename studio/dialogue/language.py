@@ -117,6 +117,8 @@ class Understanding:
     #: values a move brings with it, not words: a move said before the studio stopped, kept in
     #: its autosave as the values it was to teach (the object stays a Reference)
     preset: Mapping[Param, Any] = field(default_factory=dict, compare=False)
+    #: actions said that the arm has no task for: (verb, the words of that part), in order
+    refused: tuple[tuple[str, str], ...] = ()
 
 
 class LanguageModel:

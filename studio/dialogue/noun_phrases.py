@@ -114,6 +114,7 @@ class NounPhraseReader:
         ordinal: int | None = None
         other = False
         nouns: dict[str, float] | None = None
+        head: str | None = None  # the head noun as said ("cube", "coffee table")
         generic = False
         unknown_mods = 0
         set_aside: list[str] = []  # words read past: "acme" in "the acme red cube"
@@ -131,7 +132,7 @@ class NounPhraseReader:
                 or not (self._is_modifier(w) or height)  # "the top pot": "top" of "table top"
                 or not self._more_phrase(tokens, j + 1)
             ):
-                nouns, j = noun[1], j + noun[0]
+                nouns, head, j = noun[1], " ".join(tokens[j : j + noun[0]]), j + noun[0]
                 break
             if w in self.vocabulary.colour_vocabulary:
                 mods["colours"].append(w)
@@ -181,6 +182,7 @@ class NounPhraseReader:
             partitive = self._partitive(tokens, j)
             if partitive is not None:
                 nouns, j = partitive
+                head = tokens[j - 1]
         said_mods = any(mods.values()) or extreme or ordinal or other
         unknown_head = (
             nouns is None
@@ -201,6 +203,7 @@ class NounPhraseReader:
                 return None
         desc = Description(
             nouns=tuple(sorted((nouns or {}).items())),
+            head=head or (tokens[j - 1] if unknown_head else None),
             colours=tuple(mods["colours"]),
             sizes=tuple(mods["sizes"]),
             shapes=tuple(mods["shapes"]),
