@@ -19,6 +19,8 @@ def form_of(moves: Sequence[Understanding]) -> lf.Form:
     """The logical form of one utterance's understanding (one per move)."""
     refused = tuple(lf.Refused(verb, words) for verb, words in moves[0].refused) if moves else ()
     first = moves[0] if moves else Understanding("unknown")
+    if first.intent == "unknown" and refused:
+        return lf.Program((), refused)
     if first.intent != "teach" and len(moves) == 1:
         move = _move(first)
         carried = move if first.intent in _CARRYING and move != lf.Move() else None

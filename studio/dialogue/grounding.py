@@ -147,11 +147,16 @@ class Grounder:
             "back": (-fx, -fy),
         }.get(side, (0.0, 0.0))
 
-    def declared_part(self, twin_id: str, part: str) -> str:
+    def declared_part(self, twin_id: str, part: str) -> str | None:
         """A side said of a twin with declared parts ("the toolbox's right side") is the part
         that lies clearly furthest that way (the middle: nearest the centre); a declared part
         id, or a side of a twin without parts, stays as it is."""
         twin = self.twins[twin_id]
+        if part in ("top", "bottom"):  # "the bottom tier of the rack": its lowest level
+            if not twin.parts:
+                return None
+            ranked = sorted(twin.parts, key=lambda p: p.center[2], reverse=part == "top")
+            return ranked[0].id
         if not twin.parts or part in twin.part_ids or part not in SIDE_WORDS:
             return part
         yaw = math.radians(twin.yaw)

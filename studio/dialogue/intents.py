@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from studio.dialogue import replies
+from studio.dialogue.actions import refusal
 from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import Understanding
 from studio.dialogue.params import Built, ParameterBuilder
@@ -129,6 +130,9 @@ class Intents:
     def _not_understood(
         self, u: Understanding, modality: Modality, gesture: Gesture | None
     ) -> None:
+        if u.refused:  # "pour the water": named, not "I didn't understand"
+            self.log.say(refusal(u.refused, rest_taught=False))
+            return
         self.log.say(replies.not_understood(u.text))
 
     def _undo(self) -> None:

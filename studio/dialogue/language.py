@@ -21,8 +21,9 @@ from itertools import chain
 from typing import Any
 
 from studio.dialogue import lexicon as lx
+from studio.dialogue.actions import take_refused
 from studio.dialogue.grounding import TIE, Description, Grounder
-from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
+from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, carried_stack, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
 from studio.dialogue.relations import REGISTRY, Registry
 from studio.dialogue.slots import (
@@ -117,8 +118,10 @@ class Understanding:
     #: values a move brings with it, not words: a move said before the studio stopped, kept in
     #: its autosave as the values it was to teach (the object stays a Reference)
     preset: Mapping[Param, Any] = field(default_factory=dict, compare=False)
-    #: actions said that the arm has no task for: (verb, the words of that part), in order
+    #: actions said that the arm has no task for: (what, the words of that part), in order
     refused: tuple[tuple[str, str], ...] = ()
+    #: the words of a thing stacked on this move's object ("move both to the shelf")
+    carries: str | None = None
 
 
 class LanguageModel:
@@ -145,8 +148,12 @@ class LanguageModel:
             raw = tokenize(text)
             if self.vocabulary.foreign(raw):  # before repair: "l'orange" is no typo of "orange"
                 return Understanding("unknown", text=text)
-            tokens = self.vocabulary.repair(raw)
-            return self._understand(tokens, text if isinstance(text, str) else "", positions)
+            tokens, refused = take_refused(self.vocabulary.repair(raw), self._keep)
+            text = text if isinstance(text, str) else ""
+            if refused and not any(t[:1].isalpha() for t in tokens):
+                return Understanding("unknown", text=text, refused=refused)
+            u = self._understand(tokens, text, positions)
+            return replace(u, refused=refused) if refused else u
         except (
             ValueError,
             KeyError,
@@ -165,29 +172,41 @@ class LanguageModel:
             raw = tokenize(text)
             if self.vocabulary.foreign(raw):
                 return (Understanding("unknown", text=text),)
-            tokens = self.vocabulary.repair(raw)
+            tokens, refused = take_refused(self.vocabulary.repair(raw), self._keep)
             text = text if isinstance(text, str) else ""
-            lead = match_at(tokens, 0, SAME)
-            if lead:  # "do the same with the blue cube": a move whose object is the blue cube
-                u = self._understand(["take", *tokens[len(lead) :]], text, positions)
-                return (replace(u, same=u.object is not None),)
-            pieces = self.splitter.split(tokens)
-            several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
-            if len(pieces) == 1 and not several:
-                return (self._understand(tokens, text, positions),)  # as understand() reads it
-            moves: list[Understanding] = []
-            for piece, same in pieces:
-                before = moves[-1].object.description if moves and moves[-1].object else None
-                for u in self._expanded(piece, text, positions, before):
-                    moves.append(_same_as(u, moves[-1]) if same and moves else u)
-            moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
-            if len(moves) > 1 and all(m.object is not None for m in moves):
-                return tuple(_goal_shared(moves))
-            if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
-                return (moves[0],)  # "the two cubes" of four: which two is asked
-            return (self._understand(tokens, text, positions),)
+            if refused and not any(t[:1].isalpha() for t in tokens):
+                return (Understanding("unknown", text=text, refused=refused),)
+            tokens, carried = carried_stack(tokens, self.reader)
+            moves = self._moves(tokens, text, positions)
+            if carried is not None and len(moves) > 1:  # the second move carries the stack
+                moves = (moves[0], replace(moves[1], carries=carried), *moves[2:])
+            return (replace(moves[0], refused=refused), *moves[1:]) if refused else moves
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
             return (Understanding("unknown", text=text if isinstance(text, str) else ""),)
+
+    def _moves(
+        self, tokens: list[str], text: str, positions: Mapping | None
+    ) -> tuple[Understanding, ...]:
+        """The moves of an utterance's tokens (each cut by the splitter, read by the grammar)."""
+        lead = match_at(tokens, 0, SAME)
+        if lead:  # "do the same with the blue cube": a move whose object is the blue cube
+            u = self._understand(["take", *tokens[len(lead) :]], text, positions)
+            return (replace(u, same=u.object is not None),)
+        pieces = self.splitter.split(tokens)
+        several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
+        if len(pieces) == 1 and not several:
+            return (self._understand(tokens, text, positions),)  # as understand() reads it
+        moves: list[Understanding] = []
+        for piece, same in pieces:
+            before = moves[-1].object.description if moves and moves[-1].object else None
+            for u in self._expanded(piece, text, positions, before):
+                moves.append(_same_as(u, moves[-1]) if same and moves else u)
+        moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
+        if len(moves) > 1 and all(m.object is not None for m in moves):
+            return tuple(_goal_shared(moves))
+        if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
+            return (moves[0],)  # "the two cubes" of four: which two is asked
+        return (self._understand(tokens, text, positions),)
 
     def _expanded(
         self,

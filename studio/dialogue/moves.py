@@ -197,3 +197,40 @@ def _with_verbs(moves: list[tuple[list[str], bool]]) -> list[tuple[list[str], bo
 def quantified(tokens: Sequence[str]) -> bool:
     """Whether the move's object is every thing of a kind ("all the cubes", "each ball")."""
     return any(match_at(tokens, i, ALL) for i in range(len(tokens)))
+
+
+#: what a move after a stack calls the stack ("and move both to the shelf")
+_STACK = lx.phrases(
+    "both", "them", "them both", "both of them", "the stack", "the pile", "the tower", "the two",
+    "the two of them", "it all", "the lot",
+)  # fmt: skip
+_ONTO = lx.phrases("on", "onto", "on top of", "atop", "upon")
+_THEN = lx.phrases("and", "then", "and then", ",", ", then", ", and then")
+
+
+def carried_stack(tokens: list[str], reader: NounPhraseReader) -> tuple[list[str], str | None]:
+    """'stack the small box on the big box and move both to the shelf' is two moves: the small
+    box onto the big one, then the big box (carrying the small one) to the shelf. Returns the
+    tokens with "both" as the bottom thing, and the words of the thing carried on top."""
+    v = next((k for k, t in enumerate(tokens) if t in lx.PLACE_VERBS), None)
+    top = (
+        reader.read(tokens, v + 1, relations=False)
+        if v is not None and v + 1 < len(tokens)
+        else None
+    )
+    if v is None or top is None or top[0].bare:
+        return tokens, None
+    onto = match_at(tokens, top[1], _ONTO)
+    bottom = reader.read(tokens, top[1] + len(onto), relations=False) if onto else None
+    if onto is None or bottom is None or bottom[0].bare:
+        return tokens, None
+    join = match_at(tokens, bottom[1], _THEN)
+    k = bottom[1] + len(join or ())
+    if join is None or k >= len(tokens) or tokens[k] not in _VERBS:
+        return tokens, None
+    stack = match_at(tokens, k + 1, _STACK)
+    if stack is None:
+        return tokens, None
+    said_bottom = tokens[top[1] + len(onto) : bottom[1]]
+    rest = tokens[k + 1 + len(stack) :]
+    return [*tokens[: k + 1], *said_bottom, *rest], " ".join(tokens[v + 1 : top[1]])

@@ -75,6 +75,8 @@ class RelationWords:
         self.extremes = registry.extremes
         self.between = registry.phrases_of(2)
         self.sides = dict(registry.sides)
+        #: height words before an undeclared part ("the bottom tier of the stand")
+        self.heights = {"top": "top", "bottom": "bottom", "upper": "top", "lower": "bottom"}
         self.part_words = registry.part_words
         #: first words of a Destination preposition, a relation or a position phrase
         self.place_starts = frozenset(
@@ -258,12 +260,13 @@ class NounPhraseReader:
                 tokens[j + 1] in self.words.extremes or tokens[j + 1] in lx.SIZES
             )
         unknown = w.isalpha() and w not in self.vocabulary.known
-        if not unknown or skipped >= 2:
+        if not unknown or skipped >= 3:
             return False
-        k = j + 1  # the modifiers the grammar knows may follow: "the acme red cube"
+        k = j + 1  # the modifiers the grammar knows may follow: "the acme red cube", and up to
+        # three unknown words in all: "the heavy ceramic mug", "the acme super duck"
         while (
             k < len(tokens)
-            and self._is_modifier(tokens[k])
+            and (self._is_modifier(tokens[k]) or (self._unknown(tokens, k) and k - j < 3))
             and self.vocabulary.noun_at(tokens, k) is None  # "ball" is a shape and a noun
         ):
             k += 1
@@ -302,6 +305,10 @@ class NounPhraseReader:
             k += 1
         noun = self.vocabulary.noun_at(tokens, k) if k < len(tokens) else None
         return (noun[1], k + noun[0]) if noun else None
+
+    def _unknown(self, tokens: Sequence[str], k: int) -> bool:
+        """A word neither the scene nor the grammar knows ("pocket", "tier", "acme")."""
+        return k < len(tokens) and tokens[k].isalpha() and tokens[k] not in self.vocabulary.known
 
     def _is_modifier(self, w: str) -> bool:
         return w in self.vocabulary.colour_vocabulary or w in lx.SIZES or w in lx.SHAPES
@@ -346,7 +353,14 @@ class NounPhraseReader:
             return between
         position = match_at(tokens, k, self.words.positions)
         after = k + len(position) if position else k
-        if position and (self._more_phrase(tokens, after) or _followed_by(tokens, after - 1, "of")):
+        undeclared = (  # "on the bottom tier of the rack": a part of the rack, not a position
+            after < len(tokens)
+            and (tokens[after] in self.words.part_words or self._unknown(tokens, after))
+            and _followed_by(tokens, after, "of")
+        )
+        if position and (
+            undeclared or self._more_phrase(tokens, after) or _followed_by(tokens, after - 1, "of")
+        ):
             position = None  # "on the left tray", "in the middle of the table": the next phrase
         relation = match_at(tokens, k, self.words.relations)
         if position and (not relation or len(position) >= len(relation)):
@@ -405,15 +419,32 @@ class NounPhraseReader:
             scene = self.vocabulary.scene
             if (
                 side
-                and tokens[k + 1] in self.words.part_words
+                and (tokens[k + 1] in self.words.part_words or self._unknown(tokens, k + 1))
                 and any(scene.twin(t).is_destination for t in noun[1])
             ):
-                desc = Description(nouns=tuple(sorted(noun[1].items())), part=side)
+                desc = Description(
+                    nouns=tuple(sorted(noun[1].items())), part=side, head=" ".join(tokens[j:k])
+                )
                 return self._part_phrase(tokens, i, k + 2, desc)
-        side = self.words.sides.get(tokens[j]) if j < len(tokens) and tokens[i] == "the" else None
-        of = j + 2 if j + 1 < len(tokens) and tokens[j + 1] in self.words.part_words else j + 1
-        if side is None or tokens[of : of + 1] != ["of"] or (i and tokens[i - 1] == "to"):
+        return self._side_of(tokens, i, j)
+
+    def _side_of(self, tokens: Sequence[str], i: int, j: int) -> tuple[Phrase, int] | None:
+        """'the back of the table', 'the left half of the toolbox', and a part the scene does not
+        declare: 'the left pocket of the organizer' is the organizer at its left, 'the bottom
+        tier of the stand' the stand (its lowest level if it has levels)."""
+        if j >= len(tokens) or tokens[i] != "the":
+            return None
+        side = self.words.sides.get(tokens[j]) or self.words.heights.get(tokens[j])
+        k = j + 1 if side else j
+        noun = k < len(tokens) and self.vocabulary.noun_at(tokens, k) is None
+        partish = noun and (tokens[k] in self.words.part_words or self._unknown(tokens, k))
+        of = k + 1 if partish else k
+        if (side is None and not partish) or tokens[of : of + 1] != ["of"]:
+            return None
+        if i and tokens[i - 1] == "to" and side in ("left", "right") and not partish:
             return None  # "to the left of the bottle" is beside the bottle, not a side of it
+        if side in self.words.heights.values() and not partish:
+            return None  # "the top of the box": read as before, a height
         whole, end = self._of_whole(tokens, of)
         scene = self.vocabulary.scene
         if whole is None or not any(scene.twin(t).is_destination for t, _ in whole.nouns):
@@ -647,9 +678,17 @@ class RoleReader:
                 skip = None  # "to the right crate": a goal whose phrase starts with a side
             after_det = tokens[k - 1] in lx.DETERMINERS  # "the in-tray" is a name
             prep = None if skip or after_det else match_at(tokens, k, lx.DEST_PREPS)
+            if prep is not None and self._nowhere_here(tokens, k + len(prep)):
+                prep = None  # "on the bench in the workshop": a place the scene does not hold
             count += prep is not None  # "nearest to the mug", "on the left" say which, not where
             k += len(skip or prep or (tokens[k],))
         return count
+
+    def _nowhere_here(self, tokens: Sequence[str], k: int) -> bool:
+        """Whether the phrase at ``k`` names nothing in the scene ("the workshop", "the garage"):
+        a place that only says where the landmark before it is."""
+        found = self.reader.read(tokens, k, relations=False) if k < len(tokens) else None
+        return found is not None and found[0].unknown_head and not found[0].description.nouns
 
     def _later_prep(self, tokens: Sequence[str], i: int) -> bool:
         """Whether a Destination preposition follows (one inside "next to" does not count)."""
@@ -697,6 +736,12 @@ class RoleReader:
             r.destination = phrase
         elif role == "destination" and r.destination is None and r.person is None:
             r.destination = phrase
+        elif role == "destination" and r.destination is not None and phrase.unknown_head:
+            said = r.destination.description  # "on the bench in the workshop": mentioned
+            words = tuple(w for w in phrase.text.split() if w not in lx.DETERMINERS)
+            r.destination = replace(
+                r.destination, description=_with(said, set_aside=said.set_aside + words[-1:])
+            )
 
 
 def _with(desc: Description, **changes: object) -> Description:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from studio.dialogue import replies
+from studio.dialogue.actions import refusal
 from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import LanguageModel, Reference, Understanding, combine
 from studio.dialogue.relations import Relation
@@ -74,8 +75,16 @@ class ParameterBuilder:
         """``tcp`` is asked only when the words name the arm's pose ("this is the grasp")."""
         out = Built()
         pointed = list(gesture.result.candidates) if gesture else []
+        if u.refused:  # "open the box and put the duck in it": said, and the rest taught
+            out.replies.append(refusal(u.refused, rest_taught=True))
         out.replies.extend(f"I don't know '{w}'." for w in _set_aside(u))
         self._object(u, pointed, modality, out)
+        if u.carries and u.object is not None:
+            base = u.object.text
+            out.replies.append(
+                f"I'll carry {base} with {u.carries} on it; I hold only {base}, so {u.carries} "
+                "may slip off on the way."
+            )
         dest = self._destination(u.destination, gesture, pointed, state, out)
         if dest is not None:
             deictic = u.destination is not None and u.destination.deictic
@@ -197,6 +206,12 @@ class ParameterBuilder:
             return None if gesture is None else self._pointed_destination(gesture, pointed)
         ids = [i for i in ref.candidates if self.scene.has(i) and self.scene.twin(i).is_destination]
         if not ids:
+            if ref.best is not None and self.scene.has(ref.best):  # "stack it on the blue cube"
+                name = replies.describe(self.scene, ref.best)
+                out.replies.append(
+                    f"I can't stack things on {name}: I place them only on surfaces and into "
+                    "containers."
+                )
             return None
         view = self.language.robot_view if ref.robot_view else self.language.grounder
         if ref.part is not None and not ref.ambiguous:

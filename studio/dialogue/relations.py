@@ -387,7 +387,8 @@ RELATIONS = (
     ),
     Relation(
         "behind",
-        phrases("behind", "in back of", "at the back of", "back of"),
+        phrases("behind", "in back of", "at the back of", "back of", "to the back of",
+                "round the back of", "around the back of"),
         fits=_offset(_back),
         spot=_beside(_view_back),
     ),
@@ -400,7 +401,7 @@ RELATIONS = (
     ),
     Relation(
         "in_front_of",
-        phrases("in front of", "before", "at the front of"),
+        phrases("in front of", "before", "at the front of", "to the front of"),
         fits=_offset(_front),
         spot=_beside(_view_front),
     ),
