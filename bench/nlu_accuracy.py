@@ -25,7 +25,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from studio.cli.parse import parse_batch, program_frame
+from studio.cli.parse import parse_batch, program_frame, twin_of
 from studio.dialogue.language import LanguageModel
 from studio.scene import load_scene
 
@@ -54,7 +54,7 @@ def load(data_dir: Path = DATA, files: list[Path] | None = None) -> list[dict[st
 
 def slots(f: dict[str, Any]) -> set[tuple[str, Any]]:
     """The set slots of a frame, as (name, value) pairs; what slot F1 counts."""
-    out = {(k, f["params"].get(k)) for k in PARAMS if f["params"].get(k) is not None}
+    out = {(k, _param(f, k)) for k in PARAMS if f["params"].get(k) is not None}
     out |= {("deixis_" + k, True) for k in DEIXIS if f["deixis"].get(k)}
     return out
 
@@ -64,7 +64,7 @@ def exact(expected: dict[str, Any], got: dict[str, Any]) -> bool:
     destination and part) only where the expected frame names them (null: a single task)."""
     return (
         expected["intent"] == got["intent"]
-        and all(expected["params"].get(k) == got["params"].get(k) for k in PARAMS)
+        and all(expected["params"].get(k) == _param(got, k) for k in PARAMS)
         and all(bool(expected["deixis"].get(k)) == bool(got["deixis"].get(k)) for k in DEIXIS)
         and (
             "part" not in expected["params"] or expected["params"]["part"] == got["params"]["part"]
@@ -73,10 +73,16 @@ def exact(expected: dict[str, Any], got: dict[str, Any]) -> bool:
     )
 
 
+def _param(frame: dict[str, Any], key: str) -> Any:
+    """A frame's param as these sets write it: a place beside a landmark by its surface."""
+    value = frame["params"].get(key)
+    return twin_of(value) if key == "destination" else value
+
+
 def _moves(program: list[dict[str, Any]] | None) -> list[tuple[Any, ...]] | None:
     if program is None:
         return None
-    return [(m.get("object"), m.get("destination"), m.get("part")) for m in program]
+    return [(m.get("object"), twin_of(m.get("destination")), m.get("part")) for m in program]
 
 
 def score(

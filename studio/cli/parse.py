@@ -62,6 +62,8 @@ def program_frame(moves: Sequence[Understanding], model: LanguageModel) -> dict[
     first = frame(moves[0], model)
     if len(moves) > 1:
         first["program"] = [frame(u, model)["params"] for u in moves]
+    if moves[0].refused:  # "open the box and put the duck in it": what cannot be done
+        first["refused"] = [words for _, words in moves[0].refused]
     return first
 
 
@@ -73,7 +75,7 @@ def frame(u: Understanding, model: LanguageModel) -> dict[str, Any]:
         "intent": u.intent,
         "params": {
             "object": obj,
-            "destination": best(u.destination),
+            "destination": destination(u.destination),
             "part": u.destination.part if u.destination and u.destination.best else None,
             "release": u.release,
             "force": u.force,
@@ -88,6 +90,22 @@ def frame(u: Understanding, model: LanguageModel) -> dict[str, Any]:
             "destination": bool(u.destination and u.destination.deictic),
         },
     }
+
+
+def destination(ref: Reference | None) -> str | dict[str, str] | None:
+    """The Destination to report: a twin id, or for a place beside a landmark ("to the right of
+    the plate") ``{"twin": surface, "relation": name, "landmark": id}`` (and ``"and"``: the
+    second landmark of "between"), since the surface alone does not say where on it."""
+    twin = best(ref)
+    if ref is None or twin is None or ref.beside is None:
+        return twin
+    place = {"twin": twin, "relation": ref.beside[0], "landmark": ref.beside[1]}
+    return {**place, "and": ref.between} if ref.between else place
+
+
+def twin_of(dest: Any) -> Any:
+    """The twin a reported Destination names (the surface of a place beside a landmark)."""
+    return dest.get("twin") if isinstance(dest, dict) else dest
 
 
 def best(ref: Reference | None) -> str | None:
