@@ -31,14 +31,33 @@ from studio.cli.parse import parse_batch  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = ROOT / "tests" / "data" / "nlu" / "real"
-PHENOMENA = ("plain", "undeclared_part", "landmark_modifier", "relation_destination", "middle_of_group",
-             "unsupported_verb", "unknown_modifier", "multi_move")
+PHENOMENA = (
+    "plain",
+    "undeclared_part",
+    "landmark_modifier",
+    "relation_destination",
+    "middle_of_group",
+    "unsupported_verb",
+    "unknown_modifier",
+    "multi_move",
+)
 RELATION_NAMES = {
-    "right": "right_of", "right_of": "right_of", "to_the_right_of": "right_of",
-    "left": "left_of", "left_of": "left_of", "to_the_left_of": "left_of",
-    "front": "front_of", "front_of": "front_of", "in_front_of": "front_of",
-    "back": "behind", "back_of": "behind", "behind": "behind",
-    "near": "near", "next_to": "near", "beside": "near", "close_to": "near",
+    "right": "right_of",
+    "right_of": "right_of",
+    "to_the_right_of": "right_of",
+    "left": "left_of",
+    "left_of": "left_of",
+    "to_the_left_of": "left_of",
+    "front": "front_of",
+    "front_of": "front_of",
+    "in_front_of": "front_of",
+    "back": "behind",
+    "back_of": "behind",
+    "behind": "behind",
+    "near": "near",
+    "next_to": "near",
+    "beside": "near",
+    "close_to": "near",
 }
 REFUSAL_KEYS = ("refused", "refusals", "unsupported", "cannot")
 
@@ -85,11 +104,15 @@ class Scene:
         for t in doc["twins"]:
             size = t.get("size", [0.05, 0.05, 0.05])
             pos = t.get("position", [0.6, 0.0, size[2] / 2])
-            box = Box(pos[0], pos[1], pos[2], size[0] / 2, size[1] / 2, math.radians(t.get("yaw", 0.0)))
+            box = Box(
+                pos[0], pos[1], pos[2], size[0] / 2, size[1] / 2, math.radians(t.get("yaw", 0.0))
+            )
             twins[t["id"]] = box
             for p in t.get("parts", []):
                 wx, wy, wz = box.to_world(p["center"])
-                parts[(t["id"], p["id"])] = Box(wx, wy, wz, p["size"][0] / 2, p["size"][1] / 2, box.yaw)
+                parts[(t["id"], p["id"])] = Box(
+                    wx, wy, wz, p["size"][0] / 2, p["size"][1] / 2, box.yaw
+                )
         person = doc.get("person", {}).get("position", [1.45, 0.0, 0.45])
         return cls(twins, parts, (person[0], person[1]))
 
@@ -164,7 +187,9 @@ def got_twin(dest: Any) -> str | None:
     return None
 
 
-def part_ok(scene: Scene, twin: str, want: Any, got_part: Any, point: tuple[float, float] | None) -> bool:
+def part_ok(
+    scene: Scene, twin: str, want: Any, got_part: Any, point: tuple[float, float] | None
+) -> bool:
     accepted = want if isinstance(want, list) else [want]
     if got_part in accepted:
         return True
@@ -177,8 +202,10 @@ def part_ok(scene: Scene, twin: str, want: Any, got_part: Any, point: tuple[floa
 def dest_ok(scene: Scene, want: Any, want_part: Any, dest: Any, part: Any) -> bool:
     """Whether the frame's destination is the labelled one (the convention is in the README)."""
     if isinstance(want, dict) and "any" in want:
-        return any(dest_ok(scene, alt, alt.get("part") if isinstance(alt, dict) else want_part, dest, part)
-                   for alt in want["any"])
+        return any(
+            dest_ok(scene, alt, alt.get("part") if isinstance(alt, dict) else want_part, dest, part)
+            for alt in want["any"]
+        )
     if want is None:
         return dest is None
     point = got_point(scene, dest)
@@ -287,8 +314,10 @@ class Tally:
             return f"{100 * k / n:5.1f}%" if n else "    - "
 
         multi = f"{self.multi_ok}/{self.multi_n}" if self.multi_n else "-"
-        return (f"  {name:<24} n={self.n:<4} object {pct(self.obj, self.n)}  destination "
-                f"{pct(self.dest, self.n)}  both {pct(self.both, self.n)}  moves taught-or-refused {multi}")
+        return (
+            f"  {name:<24} n={self.n:<4} object {pct(self.obj, self.n)}  destination "
+            f"{pct(self.dest, self.n)}  both {pct(self.both, self.n)}  moves taught-or-refused {multi}"
+        )
 
 
 def safe_scene_path(folder: Path, rel: str) -> Path:
@@ -305,7 +334,14 @@ def score(files: list[Path], show_errors: bool) -> dict[str, Tally]:
         source, _, split = f.stem.rpartition("_")
         for k, line in enumerate(f.read_text().splitlines(), 1):
             if line.strip():
-                rows.append((source or f.stem, split, json.loads(line), safe_scene_path(f.parent, json.loads(line)["scene"])))
+                rows.append(
+                    (
+                        source or f.stem,
+                        split,
+                        json.loads(line),
+                        safe_scene_path(f.parent, json.loads(line)["scene"]),
+                    )
+                )
     scenes = {p: Scene.load(p) for p in {r[3] for r in rows}}
     frames = parse_batch((r[2]["text"], str(r[3])) for r in rows)
     tallies: dict[str, Tally] = {}
@@ -314,11 +350,17 @@ def score(files: list[Path], show_errors: bool) -> dict[str, Tally]:
         want = row["expected"]["params"]
         got = frame.get("params") or {}
         o = got.get("object") == want["object"]
-        d = dest_ok(scene, want["destination"], want.get("part"), got.get("destination"), got.get("part"))
+        d = dest_ok(
+            scene, want["destination"], want.get("part"), got.get("destination"), got.get("part")
+        )
         multi = moves_ok(scene, row, frame) if "expected_moves" in row else None
         tags = [row["phenomenon"], *row.get("also", [])]
-        keys = [f"{source}/{split}", f"{source}/{split}/{row['phenomenon']}", f"all/{split}",
-                f"all/{split}/{row['phenomenon']}"] + [f"all/{split}/tag:{t}" for t in tags]
+        keys = [
+            f"{source}/{split}",
+            f"{source}/{split}/{row['phenomenon']}",
+            f"all/{split}",
+            f"all/{split}/{row['phenomenon']}",
+        ] + [f"all/{split}/tag:{t}" for t in tags]
         for key in keys:
             tallies.setdefault(key, Tally()).add(o, d, multi)
         if show_errors and split != "blind" and not (o and d and multi is not False):
@@ -332,7 +374,9 @@ def score(files: list[Path], show_errors: bool) -> dict[str, Tally]:
 
 
 def report(tallies: dict[str, Tally]) -> None:
-    groups = sorted({k.rsplit("/", 1)[0] if k.count("/") == 2 else k for k in tallies if k.count("/") >= 1})
+    groups = sorted(
+        {k.rsplit("/", 1)[0] if k.count("/") == 2 else k for k in tallies if k.count("/") >= 1}
+    )
     for top in [g for g in groups if g.count("/") == 1]:
         print(f"{top}")
         print(tallies[top].line("(all)"))
@@ -348,14 +392,18 @@ def report(tallies: dict[str, Tally]) -> None:
     ratios = []
     for top in sorted(k for k in tallies if k.count("/") == 1 and not k.startswith("all/")):
         t = tallies[top]
-        ratios.append(f"{top} both={t.both / t.n:.2f} object={t.obj / t.n:.2f} destination={t.dest / t.n:.2f}"
-                      + (f" moves={t.multi_ok}/{t.multi_n}" if t.multi_n else ""))
+        ratios.append(
+            f"{top} both={t.both / t.n:.2f} object={t.obj / t.n:.2f} destination={t.dest / t.n:.2f}"
+            + (f" moves={t.multi_ok}/{t.multi_n}" if t.multi_n else "")
+        )
     print("ratios: " + "; ".join(ratios))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--errors", action="store_true", help="list the dev files' misses (never the blind ones)")
+    ap.add_argument(
+        "--errors", action="store_true", help="list the dev files' misses (never the blind ones)"
+    )
     ap.add_argument("--file", type=Path, action="append", help="score only these files")
     args = ap.parse_args()
     files = args.file or sorted(CORPUS.glob("*_dev.jsonl")) + sorted(CORPUS.glob("*_blind.jsonl"))

@@ -22,6 +22,8 @@ UNSUPPORTED: dict[tuple[str, ...], str] = {
         "shut": "close things",
         "unlock": "unlock things",
         "push": "push things",
+        "sweep": "push things",
+        "shove": "push things",
         "press": "press buttons",
         "turn on": "switch things on",
         "switch on": "switch things on",
@@ -48,6 +50,10 @@ UNSUPPORTED: dict[tuple[str, ...], str] = {
     }.items()
 }
 _VERB_PHRASES = tuple(sorted(UNSUPPORTED, key=len, reverse=True))
+#: actions a pick-and-place can stand in for when a place is said ("push the block to the right"):
+#: taught as a move there, and said so
+AS_MOVE = frozenset({"push things"})
+_PLACES = frozenset({"to", "towards", "toward", "into", "onto", "in", "on", "left", "right"})
 #: words that join clauses; a refused clause runs from its verb to the next of these
 _JOINS = lx.phrases("and", "and then", "then", ",", ";", ".", "after that", "first", "and first")
 #: "close to the mug": a place, not the verb
@@ -77,6 +83,10 @@ def take_refused(
             end = _clause_end(tokens, i + len(verb))
             words = list(tokens[i:end])
             refused.append((UNSUPPORTED[verb], " ".join(words)))
+            if UNSUPPORTED[verb] in AS_MOVE and _PLACES & set(words[len(verb) :]):
+                rest += ["move", *words[len(verb) :]]  # taught as a move to the place said
+                i, clause_start = end, False
+                continue
             thing = [t for t in tokens[i + len(verb) : end] if t not in lx.PARTICLES]
             while rest and rest[-1] in ("and", ",", "then", "first"):
                 rest.pop()  # "put the duck in, and open the box": the join goes too
@@ -125,5 +135,7 @@ def refusal(refused: Sequence[tuple[str, str]], rest_taught: bool) -> str:
     """The reply naming what cannot be done, and whether the rest is being taught."""
     whats = list(dict.fromkeys(what for what, _ in refused))
     said = " or ".join(whats)
+    if rest_taught and set(whats) <= AS_MOVE:
+        return f"I can't {said}, so I'll pick it up and put it there instead."
     tail = " I'll teach the rest." if rest_taught else ""
     return f"I can't {said}: I only pick things up and put them down.{tail}"

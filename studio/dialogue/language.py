@@ -23,7 +23,15 @@ from typing import Any
 from studio.dialogue import lexicon as lx
 from studio.dialogue.actions import take_refused
 from studio.dialogue.grounding import TIE, Description, Grounder
-from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, carried_stack, quantified
+from studio.dialogue.moves import (
+    ALL,
+    SAME,
+    Count,
+    MoveSplitter,
+    carried_stack,
+    directed_move,
+    quantified,
+)
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
 from studio.dialogue.relations import REGISTRY, Registry
 from studio.dialogue.slots import (
@@ -152,7 +160,7 @@ class LanguageModel:
             text = text if isinstance(text, str) else ""
             if refused and not any(t[:1].isalpha() for t in tokens):
                 return Understanding("unknown", text=text, refused=refused)
-            u = self._understand(tokens, text, positions)
+            u = self._understand(directed_move(tokens, self.reader), text, positions)
             return replace(u, refused=refused) if refused else u
         except (
             ValueError,
@@ -176,7 +184,7 @@ class LanguageModel:
             text = text if isinstance(text, str) else ""
             if refused and not any(t[:1].isalpha() for t in tokens):
                 return (Understanding("unknown", text=text, refused=refused),)
-            tokens, carried = carried_stack(tokens, self.reader)
+            tokens, carried = carried_stack(directed_move(tokens, self.reader), self.reader)
             moves = self._moves(tokens, text, positions)
             if carried is not None and len(moves) > 1:  # the second move carries the stack
                 moves = (moves[0], replace(moves[1], carries=carried), *moves[2:])

@@ -234,3 +234,36 @@ def carried_stack(tokens: list[str], reader: NounPhraseReader) -> tuple[list[str
     said_bottom = tokens[top[1] + len(onto) : bottom[1]]
     rest = tokens[k + 1 + len(stack) :]
     return [*tokens[: k + 1], *said_bottom, *rest], " ".join(tokens[v + 1 : top[1]])
+
+
+_DIRECTIONS = {"left": "left", "right": "right"}
+_TOWARDS = lx.phrases(
+    "to the", "towards the", "toward the", "to", "towards", "toward", "over to the"
+)
+
+
+def directed_move(tokens: list[str], reader: NounPhraseReader) -> list[str]:
+    """'slide the blue block to the right', 'move right the red block': a place beside the object
+    itself, that side of where it stands ("... to the right of the blue block"). Only after a
+    placing verb and with no other place said; "move the cube on the left" still says which."""
+    v = next((k for k, t in enumerate(tokens) if t in lx.PLACE_VERBS), None)
+    if v is None:
+        return tokens
+    k = v + 1
+    while k < len(tokens) and tokens[k] in lx.PARTICLES:
+        k += 1
+    if k < len(tokens) and tokens[k] in _DIRECTIONS:  # "slide right the red block"
+        found = reader.read(tokens, k + 1, relations=False)
+        if found is None or found[0].bare or found[1] != len(tokens):
+            return tokens
+        np = tokens[k + 1 : found[1]]
+        return [*tokens[:k], *np, "to", "the", tokens[k], "of", *np]
+    found = reader.read(tokens, k, relations=False) if k < len(tokens) else None
+    if found is None or found[0].bare:
+        return tokens
+    towards = match_at(tokens, found[1], _TOWARDS)
+    at = found[1] + len(towards or ())
+    if towards is None or at + 1 != len(tokens) or tokens[at] not in _DIRECTIONS:
+        return tokens
+    np = tokens[k : found[1]]
+    return [*tokens[: found[1]], "to", "the", tokens[at], "of", *np]
