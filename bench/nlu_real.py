@@ -332,16 +332,10 @@ def score(files: list[Path], show_errors: bool) -> dict[str, Tally]:
     rows: list[tuple[str, str, dict[str, Any], Path]] = []
     for f in files:
         source, _, split = f.stem.rpartition("_")
-        for k, line in enumerate(f.read_text().splitlines(), 1):
+        for line in f.read_text().splitlines():
             if line.strip():
-                rows.append(
-                    (
-                        source or f.stem,
-                        split,
-                        json.loads(line),
-                        safe_scene_path(f.parent, json.loads(line)["scene"]),
-                    )
-                )
+                row = json.loads(line)
+                rows.append((source or f.stem, split, row, safe_scene_path(f.parent, row["scene"])))
     scenes = {p: Scene.load(p) for p in {r[3] for r in rows}}
     frames = parse_batch((r[2]["text"], str(r[3])) for r in rows)
     tallies: dict[str, Tally] = {}
