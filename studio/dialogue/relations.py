@@ -195,17 +195,21 @@ def _extreme(key: Callable[[Grounder, Vec3], float]) -> Costs:
 
 
 def _middle(g: Grounder, ids: Sequence[str], pos: Mapping[str, Vec3]) -> dict[str, float]:
-    """The middle of the alike things on one support: of a row, the middle one along it (from
-    the person's left); of a group spread about, the one nearest the group's centre."""
+    """The middle of the alike things on one support: of a row, the middle one along it (the
+    row's own direction, whichever way it runs); of a group spread about, the one nearest the
+    group's centre (a first guess that Confirm settles)."""
     row = g.row(list(ids), pos)
     points = {i: g.position(i, pos) for i in row}
-    if _spread(list(points.values())):
+    axis, spread = _principal_axis(list(points.values()))
+    if spread:
         cx = sum(p[0] for p in points.values()) / len(points)
         cy = sum(p[1] for p in points.values()) / len(points)
         near = {i: math.hypot(p[0] - cx, p[1] - cy) for i, p in points.items()}
         best = min(near.values())
         return {i: 0.0 if d <= best + SPATIAL_MARGIN else 1.0 + d for i, d in near.items()}
-    ranked = sorted(row, key=lambda i: -g.leftness(points[i]))
+    if axis is None:  # all at one spot, or two: along the person's left, as always
+        axis = g.person_left
+    ranked = sorted(row, key=lambda i: -(points[i][0] * axis[0] + points[i][1] * axis[1]))
     k = len(ranked)
     return {i: abs(n - (k - 1) / 2) for n, i in enumerate(ranked)}
 
@@ -214,10 +218,11 @@ def _middle(g: Grounder, ids: Sequence[str], pos: Mapping[str, Vec3]) -> dict[st
 SPREAD = 0.6
 
 
-def _spread(points: list[Vec3]) -> bool:
-    """Whether points lie spread about rather than in a row (principal axes of the floor plan)."""
-    if len(points) < 4:
-        return False
+def _principal_axis(points: list[Vec3]) -> tuple[tuple[float, float] | None, bool]:
+    """The direction a group of points runs along on the floor plan (None for fewer than three,
+    or all at one spot), and whether they lie spread about rather than in a row."""
+    if len(points) < 3:
+        return None, False
     cx = sum(p[0] for p in points) / len(points)
     cy = sum(p[1] for p in points) / len(points)
     sxx = sum((p[0] - cx) ** 2 for p in points)
@@ -225,7 +230,11 @@ def _spread(points: list[Vec3]) -> bool:
     sxy = sum((p[0] - cx) * (p[1] - cy) for p in points)
     half, root = (sxx + syy) / 2, math.sqrt(((sxx - syy) / 2) ** 2 + sxy**2)
     major, minor = half + root, half - root
-    return major > 1e-9 and math.sqrt(max(minor, 0.0) / major) >= SPREAD
+    if major < 1e-9:
+        return None, False
+    angle = 0.5 * math.atan2(2 * sxy, sxx - syy)
+    spread = len(points) >= 4 and math.sqrt(max(minor, 0.0) / major) >= SPREAD
+    return (math.cos(angle), math.sin(angle)), spread
 
 
 def _left(g: Grounder) -> tuple[float, float]:
