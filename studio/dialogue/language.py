@@ -23,17 +23,10 @@ from typing import Any
 from studio.dialogue import lexicon as lx
 from studio.dialogue.actions import take_refused
 from studio.dialogue.grounding import TIE, Description, Grounder
-from studio.dialogue.moves import (
-    ALL,
-    SAME,
-    Count,
-    MoveSplitter,
-    carried_stack,
-    directed_move,
-    quantified,
-)
+from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
 from studio.dialogue.relations import REGISTRY, Registry
+from studio.dialogue.rewrites import carried_stack, directed_move, located_first
 from studio.dialogue.slots import (
     take_approach,
     take_measures,
@@ -160,7 +153,8 @@ class LanguageModel:
             text = text if isinstance(text, str) else ""
             if refused and not any(t[:1].isalpha() for t in tokens):
                 return Understanding("unknown", text=text, refused=refused)
-            u = self._understand(directed_move(tokens, self.reader), text, positions)
+            tokens = directed_move(located_first(tokens, self.reader), self.reader)
+            u = self._understand(tokens, text, positions)
             return replace(u, refused=refused) if refused else u
         except (
             ValueError,
@@ -184,7 +178,8 @@ class LanguageModel:
             text = text if isinstance(text, str) else ""
             if refused and not any(t[:1].isalpha() for t in tokens):
                 return (Understanding("unknown", text=text, refused=refused),)
-            tokens, carried = carried_stack(directed_move(tokens, self.reader), self.reader)
+            tokens = directed_move(located_first(tokens, self.reader), self.reader)
+            tokens, carried = carried_stack(tokens, self.reader)
             moves = self._moves(tokens, text, positions)
             if carried is not None and len(moves) > 1:  # the second move carries the stack
                 moves = (moves[0], replace(moves[1], carries=carried), *moves[2:])
@@ -469,6 +464,13 @@ class LanguageModel:
         entry = self.relations.get(desc.relation or "")
         if entry is not None and entry.below:  # "under the bench": what is below it, with room
             support = self.grounder.room_under(anchor, support, positions)
+            twin = self.scene.twin(anchor)
+            if not support and twin.shelving and len(twin.parts) > 1:
+                lowest = grounder.declared_part(anchor, "bottom")  # no room below: its low level
+                return Reference(
+                    phrase.text, False, (anchor,), (1.0,), landmark.ambiguous, "destination",
+                    description=desc, part=lowest,
+                )  # fmt: skip
         return Reference(
             phrase.text,
             False,
