@@ -76,7 +76,10 @@ class RelationWords:
         self.between = registry.phrases_of(2)
         self.sides = dict(registry.sides)
         #: height words before an undeclared part ("the bottom tier of the stand")
-        self.heights = {"top": "top", "bottom": "bottom", "upper": "top", "lower": "bottom"}
+        self.heights = {
+            "top": "top", "bottom": "bottom", "upper": "top", "lower": "bottom",
+            "highest": "top", "lowest": "bottom", "uppermost": "top",
+        }  # fmt: skip
         self.part_words = registry.part_words
         #: first words of a Destination preposition, a relation or a position phrase
         self.place_starts = frozenset(
@@ -266,7 +269,11 @@ class NounPhraseReader:
         # three unknown words in all: "the heavy ceramic mug", "the acme super duck"
         while (
             k < len(tokens)
-            and (self._is_modifier(tokens[k]) or (self._unknown(tokens, k) and k - j < 3))
+            and (
+                self._is_modifier(tokens[k])
+                or (self._unknown(tokens, k) and k - j < 3)
+                or (tokens[k] in lx.GENERIC_HEADS and tokens[k] not in ("one", "ones"))
+            )
             and self.vocabulary.noun_at(tokens, k) is None  # "ball" is a shape and a noun
         ):
             k += 1

@@ -444,7 +444,8 @@ SIDES = {
 #: Part nouns: a side word may take one ("the right half of the toolbox"); said of a twin that
 #: does not declare it, the part is the whole, at the side named.
 PART_WORDS = frozenset(
-    "side half part end portion section area compartment drawer layer shelf corner".split()
+    "side half part end portion section area compartment drawer layer shelf corner top bottom "
+    "bit spot level tier zone region space pocket slot bay edge rim".split()
 )
 
 REGISTRY = Registry((*RELATIONS, *POSITIONS), PART_WORDS, SIDES)
