@@ -423,3 +423,18 @@ def test_wishes_modals_and_sources(
     """A wish with a place is a placement, a modal "can" is no can, "off the plate" is no Destination."""
     u = kitchen.understand(text)
     assert u.intent == "teach" and best(u.object) == obj and best(u.destination) == dest, text
+
+
+def test_phrase_matching_by_first_word_finds_what_a_scan_finds() -> None:
+    """match_at indexes a tuple of phrases by first word; it must agree with a plain scan,
+    longest first, and with a list (which is scanned), at every position and past the end."""
+    from studio.dialogue.lexicon import phrases
+    from studio.dialogue.tokens import match_at
+
+    options = phrases("next to", "next", "to the left of", "to", "left of", "by")
+    tokens = "put it next to the mug to the left of the box by".split()
+    for i in range(len(tokens) + 2):
+        assert match_at(tokens, i, options) == match_at(tokens, i, list(options))
+    assert match_at(tokens, 2, options) == ("next", "to")
+    assert match_at(tokens, 5, options) == ("to", "the", "left", "of")
+    assert match_at(tokens, 99, options) is None

@@ -124,11 +124,40 @@ def number(token: str) -> float | None:
 
 
 def match_at(tokens: Sequence[str], i: int, options: Sequence[Phrase]) -> Phrase | None:
-    """The first (longest, as :func:`lexicon.phrases` sorts them) phrase that starts at ``i``."""
+    """The first (longest, as :func:`lexicon.phrases` sorts them) phrase that starts at ``i``.
+
+    A tuple of phrases is indexed once by first word (the lexicon's lists are module tuples), so
+    a look-up tries only the phrases that can start there; a list is scanned."""
+    index = _index(options) if isinstance(options, tuple) else None
+    if index is not None:
+        if i >= len(tokens):
+            return None
+        options = index.get(tokens[i], ())
     for phrase in options:
         if tuple(tokens[i : i + len(phrase)]) == phrase:
             return phrase
     return None
+
+
+_INDEXES: dict[int, tuple[Sequence[Phrase], dict[str, tuple[Phrase, ...]] | None]] = {}
+
+
+def _index(options: Sequence[Phrase]) -> dict[str, tuple[Phrase, ...]] | None:
+    """The phrases by first word, in their order (None when a phrase is empty: it fits anywhere)."""
+    found = _INDEXES.get(id(options))
+    if found is not None and found[0] is options:
+        return found[1]
+    if len(_INDEXES) > 4096:  # tuples built on the fly: do not keep them all alive
+        _INDEXES.clear()
+    index: dict[str, list[Phrase]] | None = {}
+    for phrase in options:
+        if not phrase:
+            index = None
+            break
+        index.setdefault(phrase[0], []).append(phrase)  # type: ignore[union-attr]
+    frozen = None if index is None else {k: tuple(v) for k, v in index.items()}
+    _INDEXES[id(options)] = (options, frozen)
+    return frozen
 
 
 def remove_phrases(
