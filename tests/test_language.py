@@ -436,5 +436,5 @@ def test_phrase_matching_by_first_word_finds_what_a_scan_finds() -> None:
     for i in range(len(tokens) + 2):
         assert match_at(tokens, i, options) == match_at(tokens, i, list(options))
     assert match_at(tokens, 2, options) == ("next", "to")
-    assert match_at(tokens, 5, options) == ("to", "the", "left", "of")
+    assert match_at(tokens, 6, options) == ("to", "the", "left", "of")
     assert match_at(tokens, 99, options) is None
