@@ -92,3 +92,17 @@ def test_a_relation_as_destination_is_a_spot_on_that_side(bench_scene, side, sig
             assert x < dx - 0.03
     finally:
         s.cell.close()
+
+
+def test_a_spot_beside_a_landmark_takes_the_robots_view_when_asked(bench_scene):
+    """'to the left of the duck, seen from you' is the robot's left: the person's right (+y)."""
+    s = new_session(bench_scene)
+    try:
+        s.say("put the red ball to the left of the duck, seen from you")
+        while s.dialogue_state == "Confirm":
+            s.confirm(True)
+        dest = s.state.memory[Param.D]
+        _, y, _ = s.cell.world.pose_of("table").compose(Pose(dest.point)).position
+        assert y > s.cell.world.pose_of("yellow_duck").position[1] + 0.03
+    finally:
+        s.cell.close()

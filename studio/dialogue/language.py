@@ -481,6 +481,7 @@ class LanguageModel:
             description=desc,
             beside=(desc.relation or "near", anchor),
             between=second.candidates[0] if second is not None and second.candidates else None,
+            robot_view=grounder is self.robot_view,
         )
 
     def _not_there(
