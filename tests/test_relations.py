@@ -71,38 +71,37 @@ def test_a_registry_with_one_entry_reads_only_that_relation(bench_scene):
     assert model.understand("the cube left of the ball").object.description.relation is None
 
 
-@pytest.mark.parametrize(("side", "sign"), [("right", 1.0), ("left", -1.0), ("behind", 0.0)])
-def test_a_relation_as_destination_is_a_spot_on_that_side(bench_scene, side, sign):
-    """The person stands at +x facing the robot: their left is world -y, their right +y, and
-    behind the duck is further from them (-x). The spot is beside the landmark on the side
-    named, on the table it stands on, not the landmark itself."""
-    said = f"put the red ball {'behind' if side == 'behind' else f'to the {side} of'} the duck"
-    s = new_session(bench_scene)
+def spot_taught(scene, said: str) -> tuple[float, float, float]:  # noqa: ANN001
+    """Where on the table the red ball is taught to go (world frame), confirming all."""
+    s = new_session(scene)
     try:
         s.say(said)
         while s.dialogue_state == "Confirm":
             s.confirm(True)
         dest = s.state.memory[Param.D]
         assert isinstance(dest, SurfacePoint) and dest.twin == "table"
-        x, y, _ = s.cell.world.pose_of("table").compose(Pose(dest.point)).position
-        dx, dy, _ = s.cell.world.pose_of("yellow_duck").position
-        if sign:
-            assert (y - dy) * sign > 0.03
-        else:
-            assert x < dx - 0.03
+        return s.cell.world.pose_of("table").compose(Pose(dest.point)).position
     finally:
         s.cell.close()
+
+
+DUCK = (0.78, 0.2)  # where scenes/workbench.json puts it
+
+
+@pytest.mark.parametrize(("side", "sign"), [("right", 1.0), ("left", -1.0), ("behind", 0.0)])
+def test_a_relation_as_destination_is_a_spot_on_that_side(bench_scene, side, sign):
+    """The person stands at +x facing the robot: their left is world -y, their right +y, and
+    behind the duck is further from them (-x). The spot is beside the landmark on the side
+    named, on the table it stands on, not the landmark itself."""
+    said = f"put the red ball {'behind' if side == 'behind' else f'to the {side} of'} the duck"
+    x, y, _ = spot_taught(bench_scene, said)
+    if sign:
+        assert (y - DUCK[1]) * sign > 0.03
+    else:
+        assert x < DUCK[0] - 0.03
 
 
 def test_a_spot_beside_a_landmark_takes_the_robots_view_when_asked(bench_scene):
     """'to the left of the duck, seen from you' is the robot's left: the person's right (+y)."""
-    s = new_session(bench_scene)
-    try:
-        s.say("put the red ball to the left of the duck, seen from you")
-        while s.dialogue_state == "Confirm":
-            s.confirm(True)
-        dest = s.state.memory[Param.D]
-        _, y, _ = s.cell.world.pose_of("table").compose(Pose(dest.point)).position
-        assert y > s.cell.world.pose_of("yellow_duck").position[1] + 0.03
-    finally:
-        s.cell.close()
+    _, y, _ = spot_taught(bench_scene, "put the red ball to the left of the duck, seen from you")
+    assert y > DUCK[1] + 0.03
