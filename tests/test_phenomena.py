@@ -4,6 +4,7 @@ tests/data/sessions play each one through to a successful run)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -164,3 +165,12 @@ def test_pour_alone_is_named_not_misunderstood() -> None:
         assert not s.state.memory
     finally:
         s.cell.close()
+
+
+def test_the_middle_of_two_is_the_one_nearer_the_middle_of_their_surface(write_scene) -> None:
+    doc = json.loads((SESSIONS / "scenes" / "spread_cubes.json").read_text())
+    doc["twins"] = [t for t in doc["twins"] if t["id"] in ("red_cube", "blue_cube", "table")]
+    for twin, xy in (("red_cube", (0.55, 0.02)), ("blue_cube", (0.62, 0.40))):
+        next(t for t in doc["twins"] if t["id"] == twin)["position"][:2] = xy
+    model = LanguageModel(load_scene(write_scene(doc)))
+    assert frame(model, "take the cube in the middle")["params"]["object"] == "red_cube"

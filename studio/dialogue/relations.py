@@ -44,6 +44,9 @@ class Grounder(Protocol):
     def inside(self, p: Vec3, holder_id: str) -> bool: ...
     def holds(self, holder_id: str, twin_id: str, p: Vec3, part: str | None = None) -> bool: ...
     def row(self, ids: list[str], pos: Mapping[str, Vec3]) -> list[str]: ...
+    def support(
+        self, twin_id: str, positions: Mapping[str, Vec3] | None = None
+    ) -> tuple[str, ...]: ...
 
 
 @dataclass(frozen=True)
@@ -207,11 +210,24 @@ def _middle(g: Grounder, ids: Sequence[str], pos: Mapping[str, Vec3]) -> dict[st
         near = {i: math.hypot(p[0] - cx, p[1] - cy) for i, p in points.items()}
         best = min(near.values())
         return {i: 0.0 if d <= best + SPATIAL_MARGIN else 1.0 + d for i, d in near.items()}
-    if axis is None:  # all at one spot, or two: along the person's left, as always
+    if axis is None and len(row) == 2:  # two: the one nearer the middle of what they stand on
+        return _nearer_middle_of_support(g, points)
+    if axis is None:  # all at one spot
         axis = g.person_left
     ranked = sorted(row, key=lambda i: -(points[i][0] * axis[0] + points[i][1] * axis[1]))
     k = len(ranked)
     return {i: abs(n - (k - 1) / 2) for n, i in enumerate(ranked)}
+
+
+def _nearer_middle_of_support(g: Grounder, points: Mapping[str, Vec3]) -> dict[str, float]:
+    """Of two things, the one clearly nearer the centre of the surface under both (a tie else)."""
+    supports = {g.support(i, {i: p})[:1] for i, p in points.items()}
+    if len(supports) != 1 or not next(iter(supports)):
+        return dict.fromkeys(points, 0.0)
+    centre = g.twins[next(iter(supports))[0]].position
+    near = {i: math.hypot(p[0] - centre[0], p[1] - centre[1]) for i, p in points.items()}
+    best = min(near.values())
+    return {i: 0.0 if d <= best + SPATIAL_MARGIN else 1.0 + d for i, d in near.items()}
 
 
 #: a group of three or more whose narrow extent is this share of its long one is no row
