@@ -21,9 +21,12 @@ from itertools import chain
 from typing import Any
 
 from studio.dialogue import lexicon as lx
+from studio.dialogue.actions import take_refused
 from studio.dialogue.grounding import TIE, Description, Grounder
 from studio.dialogue.moves import ALL, SAME, Count, MoveSplitter, quantified
 from studio.dialogue.noun_phrases import NounPhraseReader, Phrase, RoleReader, Roles
+from studio.dialogue.relations import REGISTRY, Registry
+from studio.dialogue.rewrites import carried_stack, directed_move, located_first
 from studio.dialogue.slots import (
     take_approach,
     take_measures,
@@ -115,17 +118,23 @@ class Understanding:
     #: values a move brings with it, not words: a move said before the studio stopped, kept in
     #: its autosave as the values it was to teach (the object stays a Reference)
     preset: Mapping[Param, Any] = field(default_factory=dict, compare=False)
+    #: actions said that the arm has no task for: (what, the words of that part), in order
+    refused: tuple[tuple[str, str], ...] = ()
+    #: the words of a thing stacked on this move's object ("move both to the shelf")
+    carries: str | None = None
 
 
 class LanguageModel:
     """Understands utterances about one scene; built once per scene (the vocabulary is precomputed)."""
 
-    def __init__(self, scene: Scene) -> None:
+    def __init__(self, scene: Scene, relations: Registry = REGISTRY) -> None:
+        """``relations``: the registry of relation and position words and their geometry."""
         self.scene = scene
-        self.vocabulary = Vocabulary(scene)
-        self.grounder = Grounder(scene, self.vocabulary)
-        self.robot_view = Grounder(scene, self.vocabulary, robot_view=True)
-        self.reader = NounPhraseReader(self.vocabulary)
+        self.relations = relations
+        self.vocabulary = Vocabulary(scene, relations.words())
+        self.grounder = Grounder(scene, self.vocabulary, relations=relations)
+        self.robot_view = Grounder(scene, self.vocabulary, robot_view=True, relations=relations)
+        self.reader = NounPhraseReader(self.vocabulary, relations)
         self.roles = RoleReader(self.reader, self._guess_role)
         self.splitter = MoveSplitter(self.reader)
         self._keep = frozenset(chain.from_iterable(self.vocabulary.nouns))
@@ -139,8 +148,13 @@ class LanguageModel:
             raw = tokenize(text)
             if self.vocabulary.foreign(raw):  # before repair: "l'orange" is no typo of "orange"
                 return Understanding("unknown", text=text)
-            tokens = self.vocabulary.repair(raw)
-            return self._understand(tokens, text if isinstance(text, str) else "", positions)
+            tokens, refused = take_refused(self.vocabulary.repair(raw), self._keep)
+            text = text if isinstance(text, str) else ""
+            if refused and not any(t[:1].isalpha() for t in tokens):
+                return Understanding("unknown", text=text, refused=refused)
+            tokens = directed_move(located_first(tokens, self.reader), self.reader)
+            u = self._understand(tokens, text, positions)
+            return replace(u, refused=refused) if refused else u
         except (
             ValueError,
             KeyError,
@@ -159,29 +173,42 @@ class LanguageModel:
             raw = tokenize(text)
             if self.vocabulary.foreign(raw):
                 return (Understanding("unknown", text=text),)
-            tokens = self.vocabulary.repair(raw)
+            tokens, refused = take_refused(self.vocabulary.repair(raw), self._keep)
             text = text if isinstance(text, str) else ""
-            lead = match_at(tokens, 0, SAME)
-            if lead:  # "do the same with the blue cube": a move whose object is the blue cube
-                u = self._understand(["take", *tokens[len(lead) :]], text, positions)
-                return (replace(u, same=u.object is not None),)
-            pieces = self.splitter.split(tokens)
-            several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
-            if len(pieces) == 1 and not several:
-                return (self._understand(tokens, text, positions),)  # as understand() reads it
-            moves: list[Understanding] = []
-            for piece, same in pieces:
-                before = moves[-1].object.description if moves and moves[-1].object else None
-                for u in self._expanded(piece, text, positions, before):
-                    moves.append(_same_as(u, moves[-1]) if same and moves else u)
-            moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
-            if len(moves) > 1 and all(m.object is not None for m in moves):
-                return tuple(_goal_shared(moves))
-            if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
-                return (moves[0],)  # "the two cubes" of four: which two is asked
-            return (self._understand(tokens, text, positions),)
+            if refused and not any(t[:1].isalpha() for t in tokens):
+                return (Understanding("unknown", text=text, refused=refused),)
+            tokens = directed_move(located_first(tokens, self.reader), self.reader)
+            tokens, carried = carried_stack(tokens, self.reader)
+            moves = self._moves(tokens, text, positions)
+            if carried is not None and len(moves) > 1:  # the second move carries the stack
+                moves = (moves[0], replace(moves[1], carries=carried), *moves[2:])
+            return (replace(moves[0], refused=refused), *moves[1:]) if refused else moves
         except (ValueError, KeyError, IndexError, TypeError, ZeroDivisionError):
             return (Understanding("unknown", text=text if isinstance(text, str) else ""),)
+
+    def _moves(
+        self, tokens: list[str], text: str, positions: Mapping | None
+    ) -> tuple[Understanding, ...]:
+        """The moves of an utterance's tokens (each cut by the splitter, read by the grammar)."""
+        lead = match_at(tokens, 0, SAME)
+        if lead:  # "do the same with the blue cube": a move whose object is the blue cube
+            u = self._understand(["take", *tokens[len(lead) :]], text, positions)
+            return (replace(u, same=u.object is not None),)
+        pieces = self.splitter.split(tokens)
+        several = quantified(pieces[0][0]) or self.splitter.counted(pieces[0][0])
+        if len(pieces) == 1 and not several:
+            return (self._understand(tokens, text, positions),)  # as understand() reads it
+        moves: list[Understanding] = []
+        for piece, same in pieces:
+            before = moves[-1].object.description if moves and moves[-1].object else None
+            for u in self._expanded(piece, text, positions, before):
+                moves.append(_same_as(u, moves[-1]) if same and moves else u)
+        moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
+        if len(moves) > 1 and all(m.object is not None for m in moves):
+            return tuple(_goal_shared(moves))
+        if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:
+            return (moves[0],)  # "the two cubes" of four: which two is asked
+        return (self._understand(tokens, text, positions),)
 
     def _expanded(
         self,
@@ -433,8 +460,16 @@ class LanguageModel:
             else None
         )
         support = self.grounder.support(anchor, positions)
-        if desc.relation == "under":  # "under the bench": what is below it, if there is room
+        entry = self.relations.get(desc.relation or "")
+        if entry is not None and entry.below:  # "under the bench": what is below it, with room
             support = self.grounder.room_under(anchor, support, positions)
+            twin = self.scene.twin(anchor)
+            if not support and twin.shelving and len(twin.parts) > 1:
+                lowest = grounder.declared_part(anchor, "bottom")  # no room below: its low level
+                return Reference(
+                    phrase.text, False, (anchor,), (1.0,), landmark.ambiguous, "destination",
+                    description=desc, part=lowest,
+                )  # fmt: skip
         return Reference(
             phrase.text,
             False,
@@ -445,6 +480,7 @@ class LanguageModel:
             description=desc,
             beside=(desc.relation or "near", anchor),
             between=second.candidates[0] if second is not None and second.candidates else None,
+            robot_view=grounder is self.robot_view,
         )
 
     def _not_there(
@@ -459,7 +495,7 @@ class LanguageModel:
         there = {
             c
             for c in obj.candidates
-            if self.grounder._holds(dest.best, c, self.grounder.position(c, positions or {}))
+            if self.grounder.holds(dest.best, c, self.grounder.position(c, positions or {}))
         }
         return _dropping(obj, there) if there and len(there) < len(obj.candidates) else obj
 
