@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import pytest
 from cells import new_session
-from studio.task.taskfile import SurfacePoint
 
 from studio.dialogue.grounding import Grounder
 from studio.dialogue.language import LanguageModel
 from studio.dialogue.lexicon import phrases
 from studio.dialogue.relations import REGISTRY, Anchor, Registry, Relation
+from studio.formats.taskfile import SurfacePoint
 from studio.paths import ROOT
 from studio.pose import Pose, Vec3
 from studio.scene import load_scene
