@@ -8,6 +8,7 @@ repository root.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -17,6 +18,15 @@ ROOT = INSTALLED_DATA if (INSTALLED_DATA / "scenes").is_dir() else PACKAGE_DIR.p
 ROBOTS_DIR = ROOT / "robots"
 SCENES_DIR = ROOT / "scenes"
 STATIC_DIR = ROOT / "static"
+
+
+def shipped_scene_file(name: str) -> Path | None:
+    """The shipped scene file a bare name means (``kitchen`` -> ``scenes/kitchen.json``);
+    None for anything else: a name is never a path (``../../x`` names no file)."""
+    if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name):
+        return None
+    path = (SCENES_DIR / f"{name}.json").resolve()
+    return path if path.parent == SCENES_DIR.resolve() and path.is_file() else None
 
 
 def shipped_scenes() -> list[str]:

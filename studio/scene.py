@@ -239,12 +239,17 @@ def _describe_location(data: Any, path: list[Any]) -> str:
         twin = data["twins"][path[1]]
         label = (
             f"twin '{twin['id']}'"
-            if isinstance(twin, dict) and isinstance(twin.get("id"), str)
+            if isinstance(twin, dict) and _printable_id(twin.get("id"))
             else f"twin #{path[1] + 1}"
         )
         rest = path[2:]
         return f"{label}, field '{rest[0]}'" if rest else label
     return schemas.dotted(tuple(path))
+
+
+def _printable_id(value: Any) -> bool:
+    """An id fit to be named in a one-line message (a bad one is named by its number)."""
+    return isinstance(value, str) and value.isprintable() and len(value) <= 64
 
 
 def _twin_from_dict(d: dict[str, Any], where: str) -> Twin:

@@ -252,7 +252,7 @@ def test_nothing_moves_when_a_program_is_refused():
     cell = new_cell(scene, "kinematic")
     before = cell.state().joints
     text = GOLDEN.read_text().replace("rq_move_and_wait(0)  # R", "rq_wiggle(0)  # R")
-    with pytest.raises(DryRunError, match=r"line \d+: unknown function 'rq_wiggle'"):
+    with pytest.raises(DryRunError, match=r"line \d+, column \d+: unknown function 'rq_wiggle'"):
         DryRun(parse_script(text), cell, scene)
     assert cell.state().joints == before
 

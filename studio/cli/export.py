@@ -91,7 +91,7 @@ def check_options(args: argparse.Namespace) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from studio.cli.pick import load_scene_or_exit
+    from studio.cli.pick import load_scene_or_exit, shipped_scene_or_exit
 
     problem = check_options(args)
     if problem:
@@ -104,9 +104,7 @@ def run(args: argparse.Namespace) -> int:
     except TaskFileError as exc:
         return fail("export", str(exc))
     if scene is None:
-        from studio.paths import SCENES_DIR
-
-        scene = load_scene_or_exit(str(SCENES_DIR / f"{task.scene_name}.json"), "export")
+        scene = shipped_scene_or_exit(task.scene_name, "export", args.task)
     from studio.urscript.emit import ExportOptions
     from studio.urscript.export import export_urscript
     from studio.urscript.segments import ProgramError
@@ -123,7 +121,13 @@ def run(args: argparse.Namespace) -> int:
         text = export_urscript(task, scene, options, Path(args.task).name, __version__)
     except ProgramError as exc:
         return fail("export", f"{args.task}: not exported: {exc}")
-    outcome = dry_run_in_sim(text, scene)
+    from studio.urscript.dry_run import DryRunError
+    from studio.urscript.parse import ScriptSyntaxError
+
+    try:
+        outcome = dry_run_in_sim(text, scene)
+    except (DryRunError, ScriptSyntaxError) as exc:
+        return fail("export", f"{args.task}: not exported: its dry run refused it: {exc}")
     if outcome.status != "success":
         return fail(
             "export",

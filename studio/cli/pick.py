@@ -64,6 +64,20 @@ def load_scene_or_exit(path: str | None, command: str = "pick") -> Scene:
         raise CliError(str(exc)) from None
 
 
+def shipped_scene_or_exit(name: str, command: str, what: str) -> Scene:
+    """The shipped scene a file names (``what`` says which file); never a path outside
+    the scenes folder: anything else is a :class:`CliError` asking for ``--scene``."""
+    from studio.paths import SCENES_DIR, shipped_scene_file
+
+    path = shipped_scene_file(name)
+    if path is None:
+        raise CliError(
+            f"{what} names scene {json.dumps(name)[:60]}, which is not a scene in "
+            f"{SCENES_DIR}: give the scene file with --scene"
+        )
+    return load_scene_or_exit(str(path), command)
+
+
 def check_ids(scene: Scene, object_id: str, destination: str) -> str | None:
     """A message when an id is unknown or of the wrong kind, listing the known ones."""
     graspable = [t.id for t in scene.twins if t.graspable]

@@ -91,7 +91,7 @@ def move_twin(robot: SimRobot, twin_id: str, x: float, y: float, yaw_deg: float 
 
 
 def run(args: argparse.Namespace) -> int:
-    from studio.cli.pick import load_scene_or_exit
+    from studio.cli.pick import load_scene_or_exit, shipped_scene_or_exit
 
     if args.task.endswith(".script"):
         return run_script(args)
@@ -104,11 +104,8 @@ def run(args: argparse.Namespace) -> int:
             warn("replay", str(w.message))
     except TaskFileError as exc:
         return fail("replay", str(exc))
-    task = steps[0]
     if scene is None:
-        from studio.paths import SCENES_DIR
-
-        scene = load_scene_or_exit(str(SCENES_DIR / f"{task.scene_name}.json"), "replay")
+        scene = shipped_scene_or_exit(steps[0].scene_name, "replay", args.task)
     try:
         moves = [parse_move(m, scene) for m in args.move]
         check_clear(moves, scene)
@@ -153,28 +150,23 @@ def _load_steps(path: str, scene: Scene | None) -> list[TaughtTask]:
 
 
 def run_script(args: argparse.Namespace) -> int:
-    """The dry run of an exported URScript program on the simulated UR-10."""
-    from pathlib import Path
+    """The dry run of an exported URScript program on the simulated UR-10.
 
-    from studio.cli.pick import load_scene_or_exit
+    Refused in one line, exit 2, before anything moves: a file over
+    :data:`~studio.urscript.parse.MAX_SCRIPT_BYTES`, a syntax error, a check that fails,
+    a ``# scene:`` header that is not a shipped scene (unless ``--scene`` is given: the
+    header never names a path). A program that runs out of its interpreter-step budget
+    is stopped with the same kind of line."""
     from studio.urscript.dry_run import DryRun, DryRunError, intent_of
     from studio.urscript.parse import ScriptSyntaxError, parse_script
 
-    try:
-        text = Path(args.task).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        return fail("replay", f"{args.task}: cannot read the program ({exc})")
+    text = read_script(args.task)
     try:
         script = parse_script(text)
         intent = intent_of(script)
     except (ScriptSyntaxError, DryRunError) as exc:
         return fail("replay", f"{args.task}: {exc}")
-    if args.scene:
-        scene = load_scene_or_exit(args.scene, "replay")
-    else:
-        from studio.paths import SCENES_DIR
-
-        scene = load_scene_or_exit(str(SCENES_DIR / f"{intent.scene_name}.json"), "replay")
+    scene = script_scene(args, intent.scene_name)
     if (scene.name, scene.content_hash) != (intent.scene_name, intent.scene_hash):
         warn(
             "replay",
@@ -194,12 +186,36 @@ def run_script(args: argparse.Namespace) -> int:
         for m in moves:
             move_twin(robot, *m)
         robot.advance(0.5)
-        try:
-            dry = DryRun(script, cell, scene)
-        except DryRunError as exc:
-            return fail("replay", f"{args.task}: {exc}")
-        outcome = dry.run()
+        outcome = DryRun(script, cell, scene).run()
+    except DryRunError as exc:
+        return fail("replay", f"{args.task}: {exc}")
     finally:
         cell.close()
     print(json.dumps(outcome.to_json()))
     return 0 if outcome.status == "success" else 1
+
+
+def read_script(path: str) -> str:
+    """The program's text; :class:`CliError` for a file that cannot be read or is too big
+    (the size is looked at before a byte is read)."""
+    from studio.cli import CliError
+    from studio.urscript.parse import MAX_SCRIPT_BYTES
+
+    try:
+        size = Path(path).stat().st_size
+        if size > MAX_SCRIPT_BYTES:
+            raise CliError(
+                f"{path}: the program is {size} bytes, more than the {MAX_SCRIPT_BYTES} read"
+            )
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CliError(f"{path}: cannot read the program ({exc})") from None
+
+
+def script_scene(args: argparse.Namespace, header_name: str) -> Scene:
+    """``--scene`` when given, else the shipped scene the header names (never a path)."""
+    from studio.cli.pick import load_scene_or_exit, shipped_scene_or_exit
+
+    if args.scene:
+        return load_scene_or_exit(args.scene, "replay")
+    return shipped_scene_or_exit(header_name, "replay", f"{args.task}: its header")

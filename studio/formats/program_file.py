@@ -21,6 +21,10 @@ from studio.scene import Scene
 from studio.formats.statechart import task_chart
 
 FORMAT = "teachin-program/1"
+#: A program has at most this many steps (the schema's maxItems): loading one costs a
+#: scene check per step, so a 10,000-step file would take over a minute.
+MAX_STEPS = 1000
+PROGRAM_REASONS = {"maxItems": f"a program has at most {MAX_STEPS} steps, this one has more"}
 
 
 @dataclass(frozen=True)
@@ -79,7 +83,7 @@ def is_program(data: Any) -> bool:
 
 def program_from_json(data: Any, scene: Scene | None = None, where: str = "<program>") -> Program:
     """Validate a program document and each of its steps (as a task file, against ``scene``)."""
-    found = schemas.problems(schemas.validator("program"), data)
+    found = schemas.problems(schemas.validator("program"), data, PROGRAM_REASONS)
     if found:
         raise TaskFileError([f"{where}: {schemas.dotted(p.path)}: {p.reason}" for p in found])
     steps = tuple(

@@ -26,6 +26,7 @@ from studio.ur10.limits import (
     MOVEL_SPEED,
 )
 from studio.ur10.model import TCP_OFFSET
+from studio.urscript.safe_text import comment
 from studio.urscript.segments import (
     Grip,
     JointMove,
@@ -104,18 +105,27 @@ def emit(program: Program, kin: UR10Kinematics, header: Header, options: ExportO
 
 
 def _header_lines(program: Program, header: Header, options: ExportOptions) -> list[str]:
+    """The header comment; every text from outside the exporter goes through
+    :func:`~studio.urscript.safe_text.comment` (a line break there would be code)."""
     t = program.task
     return [
-        "# Teach-in Studio: a taught pick-and-place as a URScript program for a UR-10 (CB3)",
-        f"# task: {header.task_id}",
-        f"# scene: {header.scene_name} ({header.scene_hash})",
-        f"# studio: {header.studio_version}, exported {header.date}",
-        f"# gripper: {GRIPPER_MODELS[options.gripper]}",
-        f"# object: {t.object} -> {t.destination.twin}, release: {t.release}, force F = {t.force:g} N",
-        f"# speed: {options.speed:g} of the studio's full speed (movej {MOVEJ_SPEED} rad/s, "
-        f"movel {MOVEL_SPEED} m/s); no blending (r = 0)",
-        "# frames: movel poses are the TCP in the robot base frame (m, axis-angle rad);",
-        "#         movej targets are the six arm joints (rad), the studio's own IK solutions",
+        comment("Teach-in Studio: a taught pick-and-place as a URScript program for a UR-10 (CB3)"),
+        comment(f"task: {header.task_id}"),
+        comment(f"scene: {header.scene_name} ({header.scene_hash})"),
+        comment(f"studio: {header.studio_version}, exported {header.date}"),
+        comment(f"gripper: {GRIPPER_MODELS[options.gripper]}"),
+        comment(
+            f"object: {t.object} -> {t.destination.twin}, release: {t.release}, "
+            f"force F = {t.force:g} N"
+        ),
+        comment(
+            f"speed: {options.speed:g} of the studio's full speed (movej {MOVEJ_SPEED} rad/s, "
+            f"movel {MOVEL_SPEED} m/s); no blending (r = 0)"
+        ),
+        comment("frames: movel poses are the TCP in the robot base frame (m, axis-angle rad);"),
+        comment(
+            "        movej targets are the six arm joints (rad), the studio's own IK solutions"
+        ),
         "",
     ]
 
@@ -130,33 +140,35 @@ def _segment_lines(seg: Segment, kin: UR10Kinematics, options: ExportOptions) ->
     match seg:
         case JointMove():
             v, a = MOVEJ_SPEED * options.speed * seg.speed, MOVEJ_ACCELERATION * options.speed
-            return [f"movej({_list(seg.joints)}, a={a:.4g}, v={v:.4g})  # {seg.label}"]
+            return [f"movej({_list(seg.joints)}, a={a:.4g}, v={v:.4g})  {comment(seg.label)}"]
         case LinearMove():
             v, a = MOVEL_SPEED * options.speed * seg.speed, MOVEL_ACCELERATION * options.speed
             target = _list(kin.to_base_values(seg.pose))
-            return [f"movel(p{target}, a={a:.4g}, v={v:.4g})  # {seg.label}"]
+            return [f"movel(p{target}, a={a:.4g}, v={v:.4g})  {comment(seg.label)}"]
         case Grip():
             return _grip_lines(seg, options)
         case Payload():
             mass = options.gripper_mass + seg.mass
-            return [f"set_payload({mass:.4g}, [0, 0, {TCP_OFFSET / 2:g}])  # gripper + {seg.label}"]
+            return [
+                f"set_payload({mass:.4g}, [0, 0, {TCP_OFFSET / 2:g}])  {comment('gripper + ' + seg.label)}"
+            ]
         case WaitForPerson():
             return _wait_lines(seg, options)
 
 
 def _grip_lines(seg: Grip, options: ExportOptions) -> list[str]:
-    comment = f"  # {seg.label}"
+    note = "  " + comment(seg.label)
     if options.gripper == "robotiq":
         if not seg.close:
-            return [f"rq_move_and_wait(0){comment}"]
+            return [f"rq_move_and_wait(0){note}"]
         force = robotiq_force(seg.force or 0.0)
         return [
             f"rq_set_force({force})  # {seg.force:g} N on the 2F-85's 0..255 scale",
-            f"rq_move_and_wait(255){comment}",
+            f"rq_move_and_wait(255){note}",
         ]
     setter = "set_tool_digital_out" if options.gripper == "tool-do" else "set_digital_out"
     return [
-        f"{setter}({options.gripper_output}, {seg.close}){comment}",
+        f"{setter}({options.gripper_output}, {seg.close}){note}",
         f"sleep({DO_GRIP_WAIT:g})  # let the jaws settle",
     ]
 
@@ -164,7 +176,7 @@ def _grip_lines(seg: Grip, options: ExportOptions) -> list[str]:
 def _wait_lines(seg: WaitForPerson, options: ExportOptions) -> list[str]:
     n, limit = options.handover_input, options.handover_timeout
     return [
-        f"# {seg.label}: digital input {n} high, or {limit:g} s, then let go",
+        comment(f"{seg.label}: digital input {n} high, or {limit:g} s, then let go"),
         "waited = 0",
         f"while not get_standard_digital_in({n}) and waited < {limit:g}:",
         f"  sleep({INPUT_POLL:g})",

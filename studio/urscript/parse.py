@@ -19,6 +19,12 @@ import lark
 from lark import Token, Transformer, v_args
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
+#: The largest program read (bytes of UTF-8): the exporter's are a few kilobytes; lark
+#: needs about 30 s for a megabyte on a loaded 2-core machine.
+MAX_SCRIPT_BYTES = 1_000_000
+#: The deepest expression: nesting, chains of unary operators and the terms of one sum
+#: each count one level (the exporter's own are 3 deep). Evaluating and checking recurse.
+MAX_DEPTH = 100
 
 
 class ScriptSyntaxError(ValueError):
@@ -69,6 +75,8 @@ class Op:
 
     op: str
     operands: tuple[Expr, ...]
+    line: int = 0
+    column: int = 0
 
 
 @dataclass(frozen=True)
@@ -121,7 +129,13 @@ HEADER_LINE = re.compile(r"#\s*([a-z]+):\s*(.*?)\s*$")
 
 
 def parse_script(text: str) -> Script:
-    """The program's tree; :class:`ScriptSyntaxError` naming line and column otherwise."""
+    """The program's tree; :class:`ScriptSyntaxError` naming line and column otherwise
+    (also for a program over :data:`MAX_SCRIPT_BYTES` or an expression over :data:`MAX_DEPTH`)."""
+    size = len(text.encode("utf-8", "surrogatepass"))
+    if size > MAX_SCRIPT_BYTES:
+        raise ScriptSyntaxError(
+            1, 1, f"the program is {size} bytes, more than the {MAX_SCRIPT_BYTES} read"
+        )
     try:
         tree = _parser().parse(text)
     except lark.UnexpectedEOF as exc:
@@ -145,6 +159,7 @@ def parse_script(text: str) -> Script:
         raise ScriptSyntaxError(
             exc.line, exc.column, f"unexpected character {exc.char!r}"
         ) from None
+    _check_depth(tree)
     name, body, main = _ToTree().transform(tree)
     if main.name != name:
         raise ScriptSyntaxError(
@@ -153,6 +168,23 @@ def parse_script(text: str) -> Script:
     if main.args or main.keywords:
         raise ScriptSyntaxError(main.line, main.column, f"'{name}' takes no arguments")
     return Script(name, body, _header(text))
+
+
+def _check_depth(tree: lark.Tree[Token]) -> None:
+    """:class:`ScriptSyntaxError` at the first expression deeper than :data:`MAX_DEPTH`,
+    measured without recursion (lark's tree is flat for a sum; its value nests)."""
+    stack: list[tuple[lark.Tree[Token], int]] = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        chained = len(node.children) // 2 if node.data in ("sum", "product") else 0
+        here = depth + 1 + chained
+        if here > MAX_DEPTH:
+            line = getattr(node.meta, "line", 1)
+            column = getattr(node.meta, "column", 1)
+            raise ScriptSyntaxError(
+                line, column, f"an expression nested more than {MAX_DEPTH} deep"
+            )
+        stack.extend((c, here) for c in node.children if isinstance(c, lark.Tree))
 
 
 def _header(text: str) -> dict[str, tuple[str, int]]:
@@ -249,20 +281,24 @@ class _ToTree(Transformer[Token, Any]):
     def list(self, *items: Expr | None) -> ListOf:
         return ListOf(tuple(i for i in items if i is not None))
 
-    def neg(self, operand: Expr) -> Op:
-        return Op("neg", (operand,))
+    @v_args(inline=True, meta=True)
+    def neg(self, meta: Any, operand: Expr) -> Op:
+        return Op("neg", (operand,), *_at(meta))
 
-    def not_(self, operand: Expr) -> Op:
-        return Op("not", (operand,))
+    @v_args(inline=True, meta=True)
+    def not_(self, meta: Any, operand: Expr) -> Op:
+        return Op("not", (operand,), *_at(meta))
 
-    def and_test(self, *operands: Expr) -> Op:
-        return Op("and", operands)
+    @v_args(inline=True, meta=True)
+    def and_test(self, meta: Any, *operands: Expr) -> Op:
+        return Op("and", operands, *_at(meta))
 
-    def or_test(self, *operands: Expr) -> Op:
-        return Op("or", operands)
+    @v_args(inline=True, meta=True)
+    def or_test(self, meta: Any, *operands: Expr) -> Op:
+        return Op("or", operands, *_at(meta))
 
     def comparison(self, left: Expr, op: Token, right: Expr) -> Op:
-        return Op(str(op), (left, right))
+        return Op(str(op), (left, right), op.line or 0, op.column or 0)
 
     def sum(self, *parts: Any) -> Expr:
         return _left_assoc(parts)
@@ -272,8 +308,15 @@ class _ToTree(Transformer[Token, Any]):
 
 
 def _left_assoc(parts: tuple[Any, ...]) -> Expr:
-    """``a + b - c`` as ((a + b) - c): operands and operator tokens alternate."""
+    """``a + b - c`` as ((a + b) - c): operands and operator tokens alternate (each
+    operator keeps its token's line and column)."""
     out: Expr = parts[0]
     for i in range(1, len(parts), 2):
-        out = Op(str(parts[i]), (out, parts[i + 1]))
+        tok = parts[i]
+        out = Op(str(tok), (out, parts[i + 1]), tok.line or 0, tok.column or 0)
     return out
+
+
+def _at(meta: Any) -> tuple[int, int]:
+    """A rule's line and column (0, 0 for an empty one)."""
+    return getattr(meta, "line", 0), getattr(meta, "column", 0)
