@@ -135,11 +135,17 @@ Connect = Callable[[str], RtdeInterfaces]
 
 
 def connect_ur_rtde(host: str) -> RtdeInterfaces:
-    """The real ur-rtde interfaces to the controller at ``host`` (RuntimeError if unreachable)."""
+    """The real ur-rtde interfaces to the controller at ``host`` (RuntimeError if unreachable).
+
+    :func:`studio.rtde.probe.probe_controller` asks first, with a deadline: ur-rtde's
+    constructors would wait forever on a peer that accepts and never answers."""
     import rtde_control
     import rtde_io
     import rtde_receive
 
+    from studio.rtde.probe import probe_controller
+
+    probe_controller(host)
     with _native_stderr_muted():  # ur-rtde also prints its connection errors itself
         return RtdeInterfaces(
             rtde_control.RTDEControlInterface(host),
