@@ -32,6 +32,7 @@ from studio.urscript.segments import (
     JointMove,
     LinearMove,
     Payload,
+    PlannedMove,
     Program,
     Segment,
     WaitForPerson,
@@ -141,6 +142,17 @@ def _segment_lines(seg: Segment, kin: UR10Kinematics, options: ExportOptions) ->
         case JointMove():
             v, a = MOVEJ_SPEED * options.speed * seg.speed, MOVEJ_ACCELERATION * options.speed
             return [f"movej({_list(seg.joints)}, a={a:.4g}, v={v:.4g})  {comment(seg.label)}"]
+        case PlannedMove():
+            v, a = MOVEJ_SPEED * options.speed * seg.speed, MOVEJ_ACCELERATION * options.speed
+            n = len(seg.via)
+            lines = [
+                f"movej({_list(q)}, a={a:.4g}, v={v:.4g})  {comment(f'{seg.label}: via {i} of {n}')}"
+                for i, q in enumerate(seg.via, 1)
+            ]
+            return [
+                *lines,
+                f"movej({_list(seg.joints)}, a={a:.4g}, v={v:.4g})  {comment(seg.label)}",
+            ]
         case LinearMove():
             v, a = MOVEL_SPEED * options.speed * seg.speed, MOVEL_ACCELERATION * options.speed
             target = _list(kin.to_base_values(seg.pose))

@@ -18,7 +18,8 @@ from studio.kinematic import kinematic_cell
 from studio.scene import Scene
 from studio.ur10.kinematics import UR10Kinematics
 from studio.urscript.emit import ExportOptions, Header, emit
-from studio.urscript.segments import Program, ProgramError, build_program
+from studio.urscript.recorded import record_program
+from studio.urscript.segments import Program, ProgramError
 
 
 def check_scene(task: TaughtTask, scene: Scene) -> None:
@@ -41,7 +42,7 @@ def task_program(task: TaughtTask, scene: Scene) -> Program:
     check_scene(task, scene)
     cell = kinematic_cell(scene)
     try:
-        return build_program(cell, scene, pick_place_of(task.to_state(scene), cell.world))
+        return record_program(cell, scene, pick_place_of(task.to_state(scene), cell.world))
     finally:
         cell.close()
 

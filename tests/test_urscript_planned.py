@@ -1,0 +1,93 @@
+"""URScript that carries the planned path: every graspable twin of every shipped scene goes
+from a taught task to ``studio export --urscript`` to ``studio replay`` and ends where it
+was taught to, judged by the object's final position in the pybullet cell.
+
+The export records the studio's own execution (grasp fitting, side grasps, the
+collision-free planner) on the ideal arm, so a task among shelves exports round them; the
+replay then runs exactly what was emitted on the simulated UR-10. Pybullet-heavy (two
+processes per twin, a few seconds each): marked ``slow``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from studio.paths import ROOT, SCENES_DIR, shipped_scenes
+from studio.scene import Scene, load_scene
+
+pytestmark = pytest.mark.slow
+
+
+def destination(scene: Scene) -> str:
+    containers = [t.id for t in scene.twins if t.container]
+    return containers[0] if containers else scene.destinations[0].id
+
+
+def cases() -> list[tuple[str, str]]:
+    out = []
+    for name in (
+        "shelves",
+        "storage",
+        *(n for n in shipped_scenes() if n not in ("shelves", "storage")),
+    ):
+        scene = load_scene(SCENES_DIR / f"{name}.json")
+        out += [(name, t.id) for t in scene.twins if t.graspable]
+    return out
+
+
+def taught(scene: Scene, obj: str, dest: str, folder: Path) -> Path:
+    """A taught task file: the object and destination, the rest the studio's defaults."""
+    doc = {
+        "format": "teachin-task/1",
+        "scene": {"name": scene.name, "hash": scene.content_hash},
+        "parameters": {"object": {"value": obj}, "destination": {"value": dest}},
+    }
+    path = folder / f"{obj}.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def studio(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "studio.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+
+
+@pytest.mark.parametrize("scene_name, obj", cases(), ids=lambda v: v)
+def test_every_graspable_twin_exports_and_replays_to_its_destination(tmp_path, scene_name, obj):
+    scene = load_scene(SCENES_DIR / f"{scene_name}.json")
+    dest = destination(scene)
+    task = taught(scene, obj, dest, tmp_path)
+    program = tmp_path / f"{obj}.script"
+    res = studio("export", str(task), "--urscript", str(program))
+    assert res.returncode == 0, res.stderr
+    res = studio("replay", str(program))
+    assert res.returncode == 0, res.stderr + res.stdout
+    outcome = json.loads(res.stdout)
+    assert outcome["status"] == "success" and outcome["placed_in"] == dest
+    box = scene.twin(dest)
+    x, y, _ = outcome["final_position"]
+    bx, by, _ = box.position
+    assert abs(x - bx) <= box.size[0] / 2 and abs(y - by) <= box.size[1] / 2, (x, y, box)
+
+
+def test_a_task_among_shelves_exports_a_planned_path(tmp_path):
+    """The shelves' cube is reached round the shelf: the program has via points."""
+    from studio import __version__
+    from studio.formats.taskfile import task_from_json
+    from studio.urscript.emit import ExportOptions
+    from studio.urscript.export import export_urscript
+
+    scene = load_scene(SCENES_DIR / "shelves.json")
+    doc = json.loads(taught(scene, "cube", "bin", tmp_path).read_text())
+    text = export_urscript(task_from_json(doc, scene), scene, ExportOptions(), "t", __version__)
+    assert "(planned round the obstacles): via 1 of" in text
