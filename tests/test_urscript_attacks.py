@@ -137,7 +137,7 @@ def test_a_task_whose_scene_name_has_a_newline_is_refused():
 
 def _with(statement: str, after: str = "  rq_activate_and_wait()") -> str:
     """The golden program with ``statement`` after the line that starts with ``after``."""
-    end = GOLDEN.index("\n", GOLDEN.index("\n" + after)+ 1)
+    end = GOLDEN.index("\n", GOLDEN.index("\n" + after) + 1)
     return GOLDEN[:end] + "\n" + statement + GOLDEN[end:]
 
 
@@ -147,7 +147,10 @@ ATTACKS = [
     ('  sleep("abc")', r"line 14, column 3: sleep\(a string\)"),
     ('  movej([0, -1.9, 1.9, -1.571, -1.571, 0], r="x")', r"line 14, column 3: movej: r must"),
     ("  x = [1]\n  while True:\n    x = x + x\n  end", r"line 16, column 11: '\+' needs numbers"),
-    ("  x = " + "- " * 500 + "1", rf"line 14, column \d+: an expression nested more than {MAX_DEPTH}"),
+    (
+        "  x = " + "- " * 500 + "1",
+        rf"line 14, column \d+: an expression nested more than {MAX_DEPTH}",
+    ),
     ("  x = " + "not " * 500 + "True", r"line 14, column \d+: an expression nested"),
     ("  x = " + "+".join(["1"] * 5000), r"line 14, column 7: an expression nested"),
     ("  x = 1e308 * 10", r"line 14, column 13: '\*' gives inf"),

@@ -11,13 +11,12 @@ processes per twin, a few seconds each): marked ``slow``.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from test_urscript_attacks import studio
 
-from studio.paths import ROOT, SCENES_DIR, shipped_scenes
+from studio.paths import SCENES_DIR, shipped_scenes
 from studio.scene import Scene, load_scene
 
 pytestmark = pytest.mark.slow
@@ -50,16 +49,6 @@ def taught(scene: Scene, obj: str, dest: str, folder: Path) -> Path:
     path = folder / f"{obj}.json"
     path.write_text(json.dumps(doc))
     return path
-
-
-def studio(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
 
 
 @pytest.mark.parametrize("scene_name, obj", cases(), ids=lambda v: v)

@@ -6,7 +6,12 @@ answers with states produced by the studio's ideal kinematic arm standing behind
 (``moveJ``/``moveL`` become that arm's joint and straight-line motions). Tests can
 reject targets (safety limits), trigger a protective stop, or drop the connection.
 
-What it cannot tell: how a real controller times, blends, decelerates or judges safety.
+``getActualTCPForce`` models contact: zero in free space, a stiff spring
+(:data:`CONTACT_STIFFNESS`) on how far the ideal arm's fingers or held object are pressed
+into what is below them; the digital outputs close and open the ideal arm's jaws.
+
+What it cannot tell: how a real controller times, blends, decelerates or judges safety,
+or how noisy its force estimate is.
 """
 
 from __future__ import annotations
@@ -19,6 +24,9 @@ from studio.kinematic.robot import KinematicRobot
 from studio.robot import Command
 from studio.scene import Scene
 from studio.ur10.limits import MOVEJ_SPEED, MOVEL_SPEED
+
+#: Newtons per metre of the stand-in's contact: a stiff support under a stiff gripper.
+CONTACT_STIFFNESS = 50_000.0
 
 
 @dataclass
@@ -67,7 +75,7 @@ class StandInController:
 
     def interfaces(self, host: str) -> Any:
         """The ``connect`` factory RtdeRobot takes: the three stand-ins for ``host``."""
-        from studio.rtde.robot import RtdeInterfaces
+        from studio.rtde.interfaces import RtdeInterfaces
 
         self.record("factory", "connect", host)
         return RtdeInterfaces(
@@ -169,6 +177,15 @@ class StandInRTDEReceive:
     def isProtectiveStopped(self) -> bool:
         return self.ctl.protective_stop
 
+    def getActualTCPForce(self) -> list[float]:
+        """The force a controller would estimate at the TCP: none in free space; pressing on
+        a support, a stiff spring on the depth the ideal arm's clearance shows (the held
+        object's underside, or the fingers', below what is under them)."""
+        self.ctl.record("receive", "getActualTCPForce")
+        arm = self.ctl.arm
+        gap = arm.world.clearance_matrix(arm.kin.fk_matrix(arm.q))
+        return [0.0, 0.0, CONTACT_STIFFNESS * max(0.0, -gap), 0.0, 0.0, 0.0]
+
     def isConnected(self) -> bool:
         return self.ctl.connected
 
@@ -187,11 +204,18 @@ class StandInRTDEIO:
 
     def setToolDigitalOut(self, output_id: int, signal_level: bool) -> bool:
         self.ctl.record("io", "setToolDigitalOut", output_id, signal_level)
+        self._jaws(signal_level)
         return True
 
     def setStandardDigitalOut(self, output_id: int, signal_level: bool) -> bool:
         self.ctl.record("io", "setStandardDigitalOut", output_id, signal_level)
+        self._jaws(signal_level)
         return True
+
+    def _jaws(self, close: bool) -> None:
+        """The gripper on the output: the ideal arm's jaws close (on what is between them) or
+        open, so what it holds counts in the contact force."""
+        self.ctl.arm.submit(Command("close", force=40.0) if close else Command("open"))
 
     def reconnect(self) -> bool:
         return self.ctl.connected

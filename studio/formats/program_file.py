@@ -16,9 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from studio import schemas
+from studio.formats.statechart import task_chart
 from studio.formats.taskfile import TaskFileError, TaughtTask, task_from_json
 from studio.scene import Scene
-from studio.formats.statechart import task_chart
 
 FORMAT = "teachin-program/1"
 #: A program has at most this many steps (the schema's maxItems): loading one costs a

@@ -15,6 +15,11 @@ Safety first, in this order for every motion:
    a target either rejects is answered ``unreachable`` and never sent;
 3. a reduced speed by default (:data:`studio.ur10.limits.FIRST_RUN_SPEED` of the full speeds).
 
+A guarded move (placing until contact) is the controller's own: the ``moveL`` aims at the
+studio's target below the resting pose, and every control tick reads the TCP force
+estimate (``getActualTCPForce``); a rise of :data:`CONTACT_FORCE` stops it (``stopL``),
+answered ``contact``.
+
 Stop sends ``stopJ``/``stopL`` from :meth:`RtdeRobot.submit` itself, the same control
 tick; a protective stop ends the running command with a message the dialogue speaks
 (what was taught is kept); a lost connection makes the arm ``online = False``, the
@@ -27,18 +32,18 @@ controller at exactly this API boundary; only this module imports ur-rtde.
 
 from __future__ import annotations
 
-import os
+import math
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal, Protocol, TypeVar, overload
+from typing import Literal, TypeVar
 
 import numpy as np
 
 from studio.motion.trajectory import fmt_position, linear_waypoints
 from studio.pose import Pose
 from studio.robot import Cell, Command, CommandResult, Joints, ResultStatus, RobotState, cell_of
+from studio.rtde.interfaces import Connect, connect_ur_rtde
 from studio.scene import Scene
 from studio.tracked_world import TrackedWorld
 from studio.ur10.kinematics import UR10Kinematics
@@ -58,9 +63,9 @@ STOP_J_DECELERATION = 2.0
 STOP_L_DECELERATION = 10.0
 #: A motion counts as arrived when every joint is this close to its target, rad.
 ARRIVAL_TOLERANCE = 2e-3
-#: A guarded move (place until contact) stops this far above the studio's target, which
-#: lies 1 cm below the planned resting pose: no force sensing is relied on.
-CONTACT_MARGIN = 0.01
+#: A guarded move (place until contact) stops once the TCP force rises this much (N)
+#: above what it was when the move began: the controller's own force estimate.
+CONTACT_FORCE = 15.0
 #: Seconds the jaws of a digital-output gripper are given to close or open.
 GRIP_TIME = 0.5
 #: Guiding (jog) speed: a fraction of the full joint speed.
@@ -74,97 +79,6 @@ PROTECTIVE_STOP = (
 )
 GripperWiring = Literal["tool-do", "controller-do"]
 _T = TypeVar("_T")
-
-
-class RtdeControl(Protocol):
-    """What the studio uses of ``rtde_control.RTDEControlInterface``."""
-
-    @overload
-    def moveJ(
-        self, q: list[float], speed: float, acceleration: float, asynchronous: bool
-    ) -> bool: ...
-    @overload
-    def moveJ(self, q: list[list[float]], asynchronous: bool) -> bool:
-        """A path: each entry six joints, then speed, acceleration and blend radius (m)."""
-        ...
-
-    def moveL(
-        self, pose: list[float], speed: float, acceleration: float, asynchronous: bool
-    ) -> bool: ...
-    def stopJ(self, a: float, asynchronous: bool) -> None: ...
-    def stopL(self, a: float, asynchronous: bool) -> None: ...
-    def isPoseWithinSafetyLimits(self, pose: list[float]) -> bool: ...
-    def isJointsWithinSafetyLimits(self, q: list[float]) -> bool: ...
-    def getAsyncOperationProgress(self) -> int: ...
-    def setTcp(self, tcp_offset: list[float]) -> bool: ...
-    def setPayload(self, mass: float, cog: list[float]) -> bool: ...
-    def isConnected(self) -> bool: ...
-    def reconnect(self) -> bool: ...
-    def disconnect(self) -> None: ...
-
-
-class RtdeReceive(Protocol):
-    """What the studio uses of ``rtde_receive.RTDEReceiveInterface``."""
-
-    def getActualQ(self) -> list[float]: ...
-    def isProtectiveStopped(self) -> bool: ...
-    def isConnected(self) -> bool: ...
-    def reconnect(self) -> bool: ...
-    def disconnect(self) -> None: ...
-
-
-class RtdeIO(Protocol):
-    """What the studio uses of ``rtde_io.RTDEIOInterface``."""
-
-    def setToolDigitalOut(self, output_id: int, signal_level: bool) -> bool: ...
-    def setStandardDigitalOut(self, output_id: int, signal_level: bool) -> bool: ...
-    def reconnect(self) -> bool: ...
-    def disconnect(self) -> None: ...
-
-
-@dataclass(frozen=True)
-class RtdeInterfaces:
-    """One controller's three RTDE interfaces."""
-
-    control: RtdeControl
-    receive: RtdeReceive
-    io: RtdeIO
-
-
-Connect = Callable[[str], RtdeInterfaces]
-
-
-def connect_ur_rtde(host: str) -> RtdeInterfaces:
-    """The real ur-rtde interfaces to the controller at ``host`` (RuntimeError if unreachable).
-
-    :func:`studio.rtde.probe.probe_controller` asks first, with a deadline: ur-rtde's
-    constructors would wait forever on a peer that accepts and never answers."""
-    import rtde_control
-    import rtde_io
-    import rtde_receive
-
-    from studio.rtde.probe import probe_controller
-
-    probe_controller(host)
-    with _native_stderr_muted():  # ur-rtde also prints its connection errors itself
-        return RtdeInterfaces(
-            rtde_control.RTDEControlInterface(host),
-            rtde_receive.RTDEReceiveInterface(host),
-            rtde_io.RTDEIOInterface(host),
-        )
-
-
-@contextmanager
-def _native_stderr_muted() -> Iterator[None]:
-    """File descriptor 2 to /dev/null meanwhile: the RuntimeError says the same in one line."""
-    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 2)
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(null)
 
 
 @dataclass(frozen=True)
@@ -184,6 +98,8 @@ class _Running:
     target: Joints
     started: float = 0.0
     until: float = 0.0
+    #: a guarded move: the TCP force (N) when it began, else None
+    contact_from: float | None = None
 
 
 class RtdeRobot:
@@ -301,7 +217,7 @@ class RtdeRobot:
             return self._send_joints(cmd, goal)
         if cmd.pose is None:
             return self._answer(cmd, "error", "move needs a pose")
-        pose = cmd.pose.translated(dz=CONTACT_MARGIN) if cmd.until_contact else cmd.pose
+        pose = cmd.pose
         if not cmd.linear:
             ik = self.kin.ik(pose, self._q)
             if ik.joints is None:
@@ -318,7 +234,16 @@ class RtdeRobot:
             return self._rejected(cmd, pose)
         v = MOVEL_SPEED * self.options.speed * cmd.speed
         a = MOVEL_ACCELERATION * self.options.speed
-        return self._start(cmd, "L", target, lambda: self.rtde.control.moveL(values, v, a, True))
+        force = self._tcp_force() if cmd.until_contact else None
+        cid = self._start(cmd, "L", target, lambda: self.rtde.control.moveL(values, v, a, True))
+        if self._running is not None and self._running.command is cmd:
+            self._running.contact_from = force
+        return cid
+
+    def _tcp_force(self) -> float | None:
+        """The magnitude of the controller's TCP force estimate (N), None if unread."""
+        f = self._guarded(lambda: self.rtde.receive.getActualTCPForce())
+        return math.hypot(*f[:3]) if f else None
 
     def _send_joints(self, cmd: Command, q: Joints) -> str:
         if not self._controller_accepts(q, list(self.kin.to_base_values(self.kin.fk(q)))):
@@ -405,6 +330,8 @@ class RtdeRobot:
             return
         if self._guarded(lambda: self.rtde.receive.isProtectiveStopped()):
             self._finish("stopped", PROTECTIVE_STOP)
+        elif run.contact_from is not None and self._touched(run.contact_from):
+            self._halt("contact", "stopped at contact")
         elif run.kind == "grip":
             if self._clock() >= run.until:
                 self._finish_grip(run.command)
@@ -414,6 +341,10 @@ class RtdeRobot:
                 self._finish("ok", "arrived")
             elif self._clock() - run.started > START_GRACE:
                 self._finish("stopped", f"the controller ended the motion {gap:.3f} rad short")
+
+    def _touched(self, before: float) -> bool:
+        now = self._tcp_force()
+        return now is not None and now - before >= CONTACT_FORCE
 
     def _finish_grip(self, cmd: Command) -> None:
         tcp = self.tcp()
