@@ -33,7 +33,7 @@ from studio.urscript.dry_run import DryRun, DryRunError
 from studio.urscript.emit import ExportOptions, robotiq_force, robotiq_newtons
 from studio.urscript.export import export_urscript, task_program
 from studio.urscript.parse import ScriptSyntaxError, parse_script
-from studio.urscript.segments import JointMove, LinearMove, ProgramError
+from studio.urscript.segments import JointMove, LinearMove
 
 DATA = Path(__file__).parent / "data"
 PAPER_TASK = DATA / "paper_task.json"
@@ -186,8 +186,10 @@ def test_a_force_the_gripper_cannot_give_is_warned_about(tmp_path):
     )
 
 
-def test_a_straight_segment_whose_ik_fails_is_refused(write_scene):
-    """A tray behind the robot: the straight carry passes through the base column."""
+def test_a_carry_whose_straight_line_fails_exports_as_the_studio_moves(write_scene):
+    """A tray behind the robot: the straight carry would pass through the base column. The
+    studio moves round it in joint space instead, and so does the program (it used to be
+    refused: the export did not plan)."""
     doc = json.loads((ROOT / "scenes" / "workbench.json").read_text())
     tray = next(t for t in doc["twins"] if t["id"] == "box")
     red = next(t for t in doc["twins"] if t["id"] == "red_cube")
@@ -196,8 +198,9 @@ def test_a_straight_segment_whose_ik_fails_is_refused(write_scene):
     with pytest.warns(UserWarning, match="changed since"):
         task = task_from_json(json.loads(PAPER_TASK.read_text()), scene)
     task = type(task)(scene.name, scene.content_hash, task.values, task.provenance)
-    with pytest.raises(ProgramError, match="carry|on the way"):
-        task_program(task, scene)
+    program = task_program(task, scene)
+    to_dest = next(m for m in program.motions if m.label.startswith("D: above"))
+    assert not isinstance(to_dest, LinearMove)
 
 
 def test_a_bad_speed_is_refused(tmp_path):

@@ -23,11 +23,20 @@ pytestmark = pytest.mark.slow
 
 
 def destination(scene: Scene) -> str:
-    containers = [t.id for t in scene.twins if t.container]
-    return containers[0] if containers else scene.destinations[0].id
+    """The scene's roomiest container (a pen holder takes no stapler), else its first place."""
+    containers = sorted(
+        (t for t in scene.twins if t.container), key=lambda t: -t.size[0] * t.size[1]
+    )
+    return containers[0].id if containers else scene.destinations[0].id
 
 
-def cases() -> list[tuple[str, str]]:
+#: Exported and replayed, these fail for a reason that is not the path: the studio teaches
+#: them F = 3 N, a 2F-85 grips with at least 20 N, and in pybullet 20 N squeezes the thin
+#: object out of the jaws (the same program replayed with 3 N succeeds).
+TOO_THIN_FOR_20_N = {("office", "red_pen"), ("office", "usb_stick")}
+
+
+def cases() -> list:
     out = []
     for name in (
         "shelves",
@@ -35,7 +44,13 @@ def cases() -> list[tuple[str, str]]:
         *(n for n in shipped_scenes() if n not in ("shelves", "storage")),
     ):
         scene = load_scene(SCENES_DIR / f"{name}.json")
-        out += [(name, t.id) for t in scene.twins if t.graspable]
+        for t in scene.twins:
+            if not t.graspable:
+                continue
+            marks = ()
+            if (name, t.id) in TOO_THIN_FOR_20_N:
+                marks = (pytest.mark.xfail(strict=True, reason="F = 3 N below the 2F-85's 20 N"),)
+            out.append(pytest.param(name, t.id, marks=marks, id=f"{name}-{t.id}"))
     return out
 
 
@@ -51,13 +66,20 @@ def taught(scene: Scene, obj: str, dest: str, folder: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("scene_name, obj", cases(), ids=lambda v: v)
+@pytest.mark.parametrize("scene_name, obj", cases())
 def test_every_graspable_twin_exports_and_replays_to_its_destination(tmp_path, scene_name, obj):
     scene = load_scene(SCENES_DIR / f"{scene_name}.json")
     dest = destination(scene)
     task = taught(scene, obj, dest, tmp_path)
     program = tmp_path / f"{obj}.script"
     res = studio("export", str(task), "--urscript", str(program))
+    if "the studio's own execution ends" in res.stderr:
+        # what the studio cannot do (a notebook wider than the jaws) is refused, saying why;
+        # the studio's own run in pybullet fails too
+        assert res.returncode == 2 and not program.exists()
+        pick = studio("pick", obj, "--to", dest, "--scene", scene_name)
+        assert json.loads(pick.stdout)["status"] != "success", pick.stdout
+        return
     assert res.returncode == 0, res.stderr
     res = studio("replay", str(program))
     assert res.returncode == 0, res.stderr + res.stdout
