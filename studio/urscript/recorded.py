@@ -86,10 +86,11 @@ class RecordingCell(Cell):
         return res
 
 
-def record_program(cell: Cell, scene: Scene, task: PickPlace) -> Program:
+def record_program(cell: Cell, scene: Scene, task: PickPlace, log: Log | None = None) -> Program:
     """The segments of ``task`` as the studio executes it on ``cell`` (an ideal one);
-    :class:`ProgramError` when the studio itself would not succeed there."""
-    rec = RecordingCell(cell.arm, cell.gripper, cell.world)
+    :class:`ProgramError` when the studio itself would not succeed there. ``log``, when
+    given, keeps the commands as the execution submitted them (for comparing back ends)."""
+    rec = RecordingCell(cell.arm, cell.gripper, cell.world, log or Log())
     start = tuple(float(v) for v in cell.arm.state().joints)
     execution = Execution(rec, scene, task, on_step=rec.log.reached)
     outcome = run_blocking(rec, execution)
