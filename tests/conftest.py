@@ -11,6 +11,7 @@ tier stays at least :data:`FAST_TIER_MINIMUM` tests.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -18,6 +19,10 @@ import pytest
 from studio.scene import Scene, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+# A test module may use another's helpers by its (unique) name, wherever in tests/ it lives.
+sys.path[1:1] = [
+    str(d) for d in sorted(Path(__file__).parent.iterdir()) if d.is_dir() and d.name != "data"
+]
 
 #: The modules whose tests make the fast tier (less those that need a heavy part).
 FAST_MODULES = frozenset(
@@ -29,7 +34,7 @@ FAST_MODULES = frozenset(
         "test_robustness_numbers", "test_robustness_paths", "test_robustness_sessions",
         "test_scene", "test_scripted_sessions", "test_session", "test_statechart",
         "test_step_clock", "test_storage", "test_task_machine", "test_task_model",
-        "test_taskfile", "test_timing", "test_collision_check",
+        "test_taskfile", "test_timing", "test_collision_check", "test_urscript_attacks",
     }
 )  # fmt: skip
 #: Marks of the tiers that need a heavy part: none of them is fast.

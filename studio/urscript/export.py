@@ -19,7 +19,8 @@ from studio.formats.taskfile import TaughtTask, dump_task
 from studio.scene import Scene
 from studio.ur10.kinematics import UR10Kinematics
 from studio.urscript.emit import ExportOptions, Header, emit
-from studio.urscript.segments import Program, ProgramError, build_program
+from studio.urscript.recorded import record_program
+from studio.urscript.segments import Program, ProgramError
 
 
 def check_scene(task: TaughtTask, scene: Scene) -> None:
@@ -42,7 +43,7 @@ def task_program(task: TaughtTask, scene: Scene, ideal_cell: CellFactory) -> Pro
     check_scene(task, scene)
     cell = ideal_cell(scene)
     try:
-        return build_program(cell, scene, pick_place_of(task.to_state(scene), cell.world))
+        return record_program(cell, scene, pick_place_of(task.to_state(scene), cell.world))
     finally:
         cell.close()
 
