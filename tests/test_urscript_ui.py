@@ -21,7 +21,7 @@ def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_prog
     assert not app.panels.export_urscript.disabled
     data = app.download(None, "urscript")
     assert (
-        data is not None and "Exported `workbench-task.script`" in app.panels.files_status.content
+        data is not None and "Exported *workbench-task.script*" in app.panels.files_status.content
     )
     text = data.decode()
     assert "# object: red_cube -> box" in text and "rq_move_and_wait(255)" in text

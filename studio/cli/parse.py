@@ -22,6 +22,7 @@ from studio.cli import fail
 from studio.dialogue.language import PERSON, LanguageModel, Reference, Understanding
 from studio.dialogue.params import bounded_lift
 from studio.grasp import default_grasp, lifted
+from studio.paths import OutsideError, confined_scene
 from studio.scene import SceneError, load_scene
 
 
@@ -139,7 +140,10 @@ def _records(
         if not isinstance(item, dict) or not isinstance(item.get("text"), str):
             raise ValueError(f'{path}:{n}: each line must be an object with a "text" string')
         scene = item.get("scene", default_scene)
-        if scene is not None and not isinstance(scene, str):
-            raise ValueError(f'{path}:{n}: "scene" must be a path string')
+        if scene is not None and scene != default_scene:
+            try:  # a path read from inside a file: a shipped scene or the --scene given
+                scene = str(confined_scene(scene, explicit=default_scene))
+            except OutsideError as exc:
+                raise ValueError(f'{path}:{n}: "scene": {exc}') from None
         records.append((item["text"], scene))
     return records

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 from studio.cli import fail, warn
 from studio.cli.cells import BACKENDS, CellError, add_robot_arguments, build_cell
-from studio.formats.recording import scene_reference, script_header
+from studio.formats.recording import RecordingError, scene_reference, script_header
 from studio.formats.script import (  # noqa: F401 - the script format's names, used from here too
     EVENT_KEYS,
     Event,
@@ -125,7 +125,11 @@ def run(args: argparse.Namespace) -> int:
     except ScriptError as exc:
         return fail("run", f"{args.script}: {exc}")
     recorded = script_header(text)
-    scene = load_scene_or_exit(args.scene or scene_reference(recorded), "run")
+    try:
+        reference = args.scene or scene_reference(recorded)
+    except RecordingError as exc:
+        return fail("run", f"{args.script}: {exc}")
+    scene = load_scene_or_exit(reference, "run")
     if recorded is not None:
         _check_recorded_scene(recorded, scene.content_hash)
         if args.robot is None and recorded.get("robot") in BACKENDS:

@@ -9,18 +9,19 @@ rule of a task file (values, provenance, the scene check) holds for each step. S
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from studio import schemas
+from studio import jsonio, schemas
+from studio.formats.statechart import task_chart
 from studio.formats.taskfile import TaskFileError, TaughtTask, task_from_json
 from studio.scene import Scene
-from studio.formats.statechart import task_chart
 
 FORMAT = "teachin-program/1"
+#: the largest program file read (500 steps of a few kilobytes each)
+MAX_PROGRAM_BYTES = 16 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -91,14 +92,12 @@ def program_from_json(data: Any, scene: Scene | None = None, where: str = "<prog
 
 def load_program(path: str | Path, scene: Scene | None = None) -> Program:
     path = Path(path)
+    if not path.exists():
+        raise TaskFileError([f"{path}: no such program file"])
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise TaskFileError([f"{path}: no such program file"]) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TaskFileError([f"{path}: cannot read the program file ({exc})"]) from None
-    except json.JSONDecodeError as exc:
-        raise TaskFileError(
-            [f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"]
-        ) from None
+        data = jsonio.loads(jsonio.read_bounded(path, MAX_PROGRAM_BYTES))
+    except jsonio.InputFileError as exc:
+        raise TaskFileError([str(exc)]) from None
+    except jsonio.JsonInputError as exc:
+        raise TaskFileError([f"{path}: {exc}"]) from None
     return program_from_json(data, scene, where=str(path))

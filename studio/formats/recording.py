@@ -29,12 +29,18 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from studio import jsonio, schemas
+from studio.paths import OutsideError, confined_scene
 from studio.formats.script import NOTE_KEYS, Event, ScriptError, load_line, parse_line
 
 log = logging.getLogger(__name__)
 
 FORMAT = "teachin-recording/1"
 SUFFIX = ".jsonl"
+#: the largest recording read back: hours of a session are a few megabytes
+MAX_RECORDING_BYTES = 64 * 1024 * 1024
+#: the longest participant or condition label (the schema's maxLength)
+MAX_LABEL = 80
 
 
 class RecordingError(ValueError):
@@ -58,8 +64,8 @@ def header(
             "scene": {"name": scene_name, "content_hash": content_hash, "path": scene_path},
             "studio": studio_version,
             "robot": robot,
-            "participant": participant,
-            "condition": condition,
+            "participant": None if participant is None else participant[:MAX_LABEL],
+            "condition": None if condition is None else condition[:MAX_LABEL],
             "started": (started or datetime.now(UTC)).isoformat(timespec="seconds"),
         }
     }
@@ -199,11 +205,16 @@ class Recording:
 
 
 def read_recording(path: Path) -> Recording:
-    """Parse a recording; a torn last line (a kill mid-write) is dropped, anything else is an error."""
+    """Parse a recording; a torn last line (a kill mid-write) is dropped, anything else is an error.
+
+    Only a regular file of at most :data:`MAX_RECORDING_BYTES` is read, and every
+    line must match ``static/recording.schema.json`` (labels bounded strings, notes
+    of the right types), so whatever reads a :class:`Recording` may trust its types.
+    """
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RecordingError(f"{path}: cannot read ({exc})") from None
+        text = jsonio.read_bounded(path, MAX_RECORDING_BYTES)
+    except jsonio.InputFileError as exc:
+        raise RecordingError(str(exc)) from None
     raw_lines = text.splitlines()
     if raw_lines and not text.endswith("\n"):
         raw_lines = raw_lines[:-1]  # torn by a kill: every complete line before it stands
@@ -218,10 +229,12 @@ def _parse(path: Path, raw_lines: list[str]) -> Recording:
     info = first.get("recording")
     if not isinstance(info, dict) or info.get("format") != FORMAT:
         raise ScriptError(f"line 1: not a {FORMAT} header")
+    _check_line(first, 1)
     rec = Recording(path, info)
     for n, raw in enumerate(raw_lines[1:], start=2):
         if not raw.strip():
             continue
+        _check_line(load_line(raw, n), n)
         ev = parse_line(raw, n)
         if ev is not None:
             rec.events.append(ev)
@@ -233,6 +246,13 @@ def _parse(path: Path, raw_lines: list[str]) -> Recording:
         if kind == "outcome":
             rec.outcome = obj[kind]
     return rec
+
+
+def _check_line(obj: Any, n: int) -> None:
+    """One line against the recording schema: a wrong type is a clear error, not a crash later."""
+    problem = schemas.first_problem(schemas.validator("recording"), obj)
+    if problem is not None:
+        raise ScriptError(f"line {n}: {schemas.dotted(problem.path)}: {problem.reason}")
 
 
 def script_header(text: str) -> dict[str, Any] | None:
@@ -247,12 +267,25 @@ def script_header(text: str) -> dict[str, Any] | None:
 
 
 def scene_reference(info: dict[str, Any] | None) -> str | None:
-    """The scene a recording replays in: its file if that is still there, else its name."""
+    """The scene a recording replays in, confined (:func:`studio.paths.confined_scene`):
+    the shipped scene its file or name is; any other file must be given with ``--scene``.
+
+    Raises :class:`RecordingError` for a header whose scene is not one of those.
+    """
     if info is None:
         return None
-    scene = info.get("scene") or {}
-    path = scene.get("path")
-    if isinstance(path, str) and Path(path).exists():
-        return path
-    name = scene.get("name")
-    return name if isinstance(name, str) else None
+    scene = info.get("scene")
+    if not isinstance(scene, dict):
+        raise RecordingError("the recording's header: field 'scene' must be an object")
+    path, name = scene.get("path"), scene.get("name")
+    for reference in (path, name):
+        if isinstance(reference, str) and reference:
+            try:
+                return str(confined_scene(reference))
+            except OutsideError:
+                continue
+    shown = path if isinstance(path, str) and path else name
+    raise RecordingError(
+        f"the recording's header: scene {str(shown)[:80]!r} is not a shipped scene; "
+        "give its file with --scene"
+    )

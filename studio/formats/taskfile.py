@@ -29,7 +29,7 @@ from typing import Any
 
 from studio import jsonio, schemas
 from studio.grasp import default_force, default_grasp
-from studio.paths import SCENES_DIR
+from studio.paths import OutsideError, confined_scene
 from studio.pose import Pose, vec3
 from studio.scene import Scene, SceneError, Twin, load_scene
 from studio.task.model import ORDER, Defaults, Param, TaskState, from_memory, value
@@ -262,23 +262,10 @@ def task_from_json(data: Any, scene: Scene | None = None, where: str = "<task>")
 
 def _scene_named(name: str, where: str) -> Scene:
     """The shipped scene a task file names; a name is never a path (``../../x`` is refused)."""
-    path = (SCENES_DIR / f"{name}.json").resolve()
-    if (
-        not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", name)
-        or path.parent != SCENES_DIR.resolve()
-    ):
-        raise TaskFileError(
-            [
-                f"{where}: field 'scene.name': {json.dumps(name)[:80]} is not a shipped scene's "
-                "name (give the scene file with --scene)"
-            ]
-        )
-    if not path.is_file():
-        raise TaskFileError(
-            [
-                f"{where}: field 'scene.name': no scene '{name}' in {SCENES_DIR} (give the scene file)"
-            ]
-        )
+    try:
+        path = confined_scene(name)
+    except OutsideError as exc:
+        raise TaskFileError([f"{where}: field 'scene.name': {exc}"]) from None
     try:
         return load_scene(path)
     except SceneError as exc:

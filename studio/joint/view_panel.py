@@ -14,6 +14,7 @@ import viser.uplot as uplot
 
 from studio.joint.task import JointState
 from studio.joint.view_cell import PlotHistory
+from studio.markup import text as shown
 
 TITLE_SUFFIX = "behavioral dynamics"
 _COUNTS = """\
@@ -54,7 +55,7 @@ class JointPanel:
         self, server: viser.ViserServer, on_reset: Callable[[], None], label: str = "Joint action"
     ) -> None:
         #: the page's title while this mode is on (the teach-in title is hidden then)
-        self.title = server.gui.add_markdown(f"## {label} · {TITLE_SUFFIX}")
+        self.title = server.gui.add_markdown(f"## {shown(label)} · {TITLE_SUFFIX}")
         self.folder = server.gui.add_folder(label)
         with self.folder:
             self.status = server.gui.add_markdown("")
@@ -103,7 +104,7 @@ class JointPanel:
 
 def _status_text(state: JointState, reach_note: str) -> str:
     holder = {"robot": "the robot", "coactor": "you", None: "nobody"}[state.holder]
-    line = f"t = {state.time:5.1f} s · phase **{state.phase}** · held by {holder}"
+    line = f"t = {state.time:5.1f} s · phase **{shown(state.phase)}** · held by {holder}"
     hint = "Drag the hand (the skin-coloured ball) over the table: grab the green disc, "
     hint += "bring it to the red one, or leave it on the grey spot in the middle to pass it."
-    return "\n\n".join(part for part in (line, reach_note, hint) if part)
+    return "\n\n".join(part for part in (line, shown(reach_note), shown(hint)) if part)

@@ -46,9 +46,35 @@ def read_folder(
     for path in progress(paths) if progress else paths:
         try:
             sessions.append(session_metrics(read_recording(path)))
-        except (RecordingError, KeyError, TypeError, ValueError) as exc:
-            problems.append(f"{path}: skipped ({exc})")
+        except RecordingError as exc:
+            problems.append(f"{path.name}: skipped ({_one_line(exc, str(path))})")
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
+            # the schema lets nothing through that summarising trips on; should it still,
+            # the file is skipped as unreadable rather than losing the whole report
+            problems.append(f"{path.name}: skipped (cannot summarise: {type(exc).__name__})")
     return sessions, problems
+
+
+def _one_line(exc: Exception, path: str) -> str:
+    return str(exc).removeprefix(f"{path}: ").replace("\n", " ")[:300]
+
+
+#: the first characters that make a spreadsheet read a cell as a formula (OWASP)
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_cell(value: Any) -> Any:
+    """A CSV cell a spreadsheet shows as text: a string starting like a formula gets a
+    leading apostrophe (OWASP's CSV-injection advice); numbers stay numbers."""
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
+        return "'" + value
+    return value
+
+
+def plot_text(value: Any) -> str:
+    """A label as matplotlib draws it literally: ``$`` would start math markup
+    (``a$^$b`` is a parse error that stopped the whole report)."""
+    return str(value).replace("$", r"\$")
 
 
 def write_csv(sessions: Sequence[SessionMetrics], path: Path) -> None:
@@ -59,7 +85,7 @@ def write_csv(sessions: Sequence[SessionMetrics], path: Path) -> None:
     with Path(path).open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=columns, restval=0)
         writer.writeheader()
-        writer.writerows(rows)
+        writer.writerows({k: spreadsheet_cell(v) for k, v in row.items()} for row in rows)
 
 
 def write_html(sessions: Sequence[SessionMetrics], path: Path, title: str) -> None:
@@ -129,7 +155,7 @@ def distribution_figure(sessions: Sequence[SessionMetrics]) -> Figure:
         for j, values in enumerate(data, start=1):
             xs = [j + 0.08 * ((k % 5) - 2) for k in range(len(values))]
             ax.scatter(xs, values, s=10, alpha=0.6, color="#d63c64", zorder=3)
-        ax.set_xticks(range(1, len(groups) + 1), list(groups), rotation=20)
+        ax.set_xticks(range(1, len(groups) + 1), [plot_text(g) for g in groups], rotation=20)
         ax.set_title(label, fontsize=10)
     fig.tight_layout()
     return fig
@@ -139,7 +165,7 @@ def modality_figure(by_condition: Sequence[GroupSummary]) -> Figure:
     """Mean inputs per modality per condition, stacked."""
     fig = Figure(figsize=(6.4, 3.2))
     ax = fig.add_subplot(1, 1, 1)
-    names = [g.name for g in by_condition]
+    names = [plot_text(g.name) for g in by_condition]
     bottom = [0.0] * len(names)
     for m in MODALITIES:
         values = [g.means[m] or 0.0 for g in by_condition]
@@ -176,7 +202,7 @@ def timeline_figure(sessions: Sequence[SessionMetrics]) -> Figure:
 
 
 def _session_label(s: SessionMetrics) -> str:
-    return f"{s.participant or '?'} · {s.condition or '?'} · {s.file[:15]}"
+    return plot_text(f"{s.participant or '?'} · {s.condition or '?'} · {s.file[:15]}")
 
 
 def _num(v: Any) -> float:

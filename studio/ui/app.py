@@ -286,7 +286,7 @@ class StudioApp:
         labels = self.panels.labels()
         if labels:
             self.submit("label", labels)
-            self.panels.say_study(f"Labels recorded: {labels}")
+            self.panels.say_study("Labels recorded: {}", labels)
 
     def submit(self, kind: str, value: Any, hit: str | None = None) -> None:
         """An input for the session, queued; the worker stamps it with the session clock."""
@@ -326,7 +326,7 @@ class StudioApp:
         try:
             data = self.export_bytes(kind)
         except ProgramError as exc:
-            self.panels.say_files(f"**URScript not exported**: {exc}")
+            self.panels.say_files("**URScript not exported**: {}", exc)
             self._tell(client, "URScript not exported", str(exc), "red")
             return None
         if data is None:
@@ -340,7 +340,7 @@ class StudioApp:
         name = f"{self.session.scene.name}-{EXPORT_NAMES[kind]}"
         if client is not None:
             client.send_file_download(name, data, save_immediately=True)
-        self.panels.say_files(f"Exported `{name}` ({len(data)} bytes).")
+        self.panels.say_files("Exported *{}* ({} bytes).", name, len(data))
         return data
 
     def download_recording(self, client: viser.ClientHandle | None) -> bytes | None:
@@ -355,7 +355,7 @@ class StudioApp:
         data = path.read_bytes()
         if client is not None:
             client.send_file_download(path.name, data, save_immediately=True)
-        self.panels.say_study(f"Downloaded `{path.name}` ({len(data)} bytes).")
+        self.panels.say_study("Downloaded *{}* ({} bytes).", path.name, len(data))
         return data
 
     def export_bytes(self, kind: str) -> bytes | None:
@@ -391,7 +391,7 @@ class StudioApp:
         text = content.decode("utf-8", errors="replace")
         failed = self._apply(Event(0, "import", text, None))
         if failed is not None:
-            self.panels.say_files(f"**Import failed**, nothing changed:\n\n{failed}")
+            self.panels.say_files("**Import failed**, nothing changed: {}", failed)
             self._tell(client, "Import failed", failed, "red")
             return
         self.panels.say_files("Task imported.")

@@ -19,6 +19,9 @@ from typing import TYPE_CHECKING, Any
 import viser
 from viser.theme import TitlebarConfig
 
+from studio.formats.recording import MAX_LABEL
+from studio.markup import text as shown
+
 if TYPE_CHECKING:
     from studio.engine.session import Session
     from studio.scene import Scene
@@ -66,9 +69,10 @@ def panel_model(session: Session) -> PanelModel:
 
 
 def status_markdown(state: str, prompt: str, outcome: dict | None) -> str:
-    line = f"**{state}** · {prompt}"
+    line = f"**{shown(state)}** · {shown(prompt)}"
     if outcome and state in ("Done", "Request"):
-        line += f"\n\nLast run: *{outcome.get('status', '?')}* {outcome.get('message', '')}"
+        status, message = shown(outcome.get("status", "?")), shown(outcome.get("message", ""))
+        line += f"\n\nLast run: *{status}* {message}"
     return line
 
 
@@ -79,25 +83,25 @@ def log_markdown(transcript: list) -> str:
     lines = []
     for turn in transcript[-LOG_TURNS:]:
         who = "**You**" if turn.who == "user" else "**Robot**"
-        lines.append(f"{who}: {_escape(turn.text)}")
+        lines.append(f"{who}: {shown(turn.text)}")
     return "  \n".join(lines)
 
 
 def confirm_markdown(prompt: str, choices: list[str], scene: Scene | None) -> str:
     if not choices:
-        return f"**{_escape(prompt)}**"
+        return f"**{shown(prompt)}**"
     names = [_twin_label(scene, c) for c in choices]
     ranked = "\n".join(
         f"{i}. {n}{'  ← this one?' if i == 1 else ''}" for i, n in enumerate(names, 1)
     )
-    return f"**{_escape(prompt)}**\n\nCandidates, best first:\n\n{ranked}"
+    return f"**{shown(prompt)}**\n\nCandidates, best first:\n\n{ranked}"
 
 
 def program_markdown(lines: list[str]) -> str:
     """A program of several moves, in order, under the task being taught (nothing for one task)."""
     if not lines:
         return ""
-    steps = "\n".join(f"{n}. {_escape(line)}" for n, line in enumerate(lines, 1))
+    steps = "\n".join(f"{n}. {shown(line)}" for n, line in enumerate(lines, 1))
     return f"\n\n**Program** ({len(lines)} steps)\n\n{steps}"
 
 
@@ -118,12 +122,12 @@ def task_markdown(
 
 
 def model_markdown(model_state: dict[str, Any], dialogue_state: str) -> str:
-    memory = ", ".join(model_state.get("memory") or []) or "∅"
+    memory = shown(", ".join(str(m) for m in model_state.get("memory") or [])) or "∅"
     return (
-        f"S_a (arm): **{model_state.get('arm', '?')}** · "
-        f"S_g (gripper): **{model_state.get('gripper', '?')}**  \n"
+        f"S_a (arm): **{shown(model_state.get('arm', '?'))}** · "
+        f"S_g (gripper): **{shown(model_state.get('gripper', '?'))}**  \n"
         f"S_m (memory): {memory}  \n"
-        f"Dialogue: **{dialogue_state}** · phase {model_state.get('phase', '?')}"
+        f"Dialogue: **{shown(dialogue_state)}** · phase {shown(model_state.get('phase', '?'))}"
     )
 
 
@@ -135,21 +139,17 @@ def _short(value: Any) -> str:
         return "(" + ", ".join(f"{v:.3f}" for v in value["position"]) + ")"
     if isinstance(value, dict):
         inner = value.get("twin") or value.get("id") or value.get("on")
-        return _escape(str(inner)) if inner else _escape(str(value))[:40]
+        return shown(inner) if inner else shown(value, 40)
     if isinstance(value, float):
         return f"{value:g}"
-    return _escape(str(value))
+    return shown(value)
 
 
 def _twin_label(scene: Scene | None, twin_id: str) -> str:
     if scene is not None and scene.has(twin_id):
         t = scene.twin(twin_id)
-        return f"{t.color + ' ' if t.color else ''}{t.name} (`{twin_id}`)"
-    return f"`{twin_id}`"
-
-
-def _escape(text: str) -> str:
-    return text.replace("|", "\\|").replace("<", "&lt;")
+        return shown(f"{t.color + ' ' if t.color else ''}{t.name} ({twin_id})")
+    return shown(twin_id)
 
 
 class Panels:
@@ -163,7 +163,7 @@ class Panels:
             show_share_button=False,
             brand_color=BRAND_RGB,
         )
-        self.header = gui.add_markdown(f"## {title}")
+        self.header = gui.add_markdown(f"## {shown(title)}")
         self.status = gui.add_markdown("")
         self._build_run(gui)
         self._build_teach(gui)
@@ -272,16 +272,22 @@ class Panels:
     def labels(self) -> dict[str, str]:
         """The participant and condition typed in the Study folder (empty ones left out)."""
         typed = {"participant": self.participant.value, "condition": self.condition.value}
-        return {k: v.strip() for k, v in typed.items() if v.strip()}
+        return {k: v.strip()[:MAX_LABEL] for k, v in typed.items() if v.strip()}
 
-    def say_study(self, text: str) -> None:
-        """A line under the Study folder's buttons (labels saved, recording downloaded)."""
-        self._set("study_status", self.study_status, text)
+    def say_study(self, line: str, *data: Any) -> None:
+        """A line under the Study folder's buttons (labels saved, recording downloaded):
+        ``line`` is the studio's own markdown, each ``{}`` in it filled with one of ``data``
+        shown literally."""
+        self._set("study_status", self.study_status, line.format(*map(shown, data)))
 
     def show_recording(self, path: str | None) -> None:
         """Where this session is being recorded (or that it is not)."""
-        self.say_study(f"Recording to `{path}`." if path else "Not recording (`--no-record`).")
+        if path:
+            self.say_study("Recording to *{}*.", path)
+        else:
+            self.say_study("Not recording (--no-record).")
 
-    def say_files(self, text: str) -> None:
-        """A line under the file buttons (import errors, what was exported)."""
-        self._set("files_status", self.files_status, text)
+    def say_files(self, line: str, *data: Any) -> None:
+        """A line under the file buttons (import errors, what was exported), filled as
+        :meth:`say_study` fills its line."""
+        self._set("files_status", self.files_status, line.format(*map(shown, data)))
