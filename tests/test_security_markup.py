@@ -16,8 +16,8 @@ import time
 import pytest
 
 from studio import markup
-from studio.scene import SceneError, load_scene, scene_from_dict
 from studio.paths import SCENES_DIR
+from studio.scene import SceneError, load_scene, scene_from_dict
 
 IFRAME = '<iframe srcdoc="<script>parent.window.pwned=1</script>"></iframe>'
 STYLE = "<style>button, .mantine-Button-root {display: none !important}</style>"

@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from studio import jsonio, schemas
-from studio.paths import OutsideError, confined_scene
 from studio.formats.script import NOTE_KEYS, Event, ScriptError, load_line, parse_line
+from studio.paths import OutsideError, confined_scene
 
 log = logging.getLogger(__name__)
 
