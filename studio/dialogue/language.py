@@ -34,8 +34,11 @@ from studio.dialogue.slots import (
 )
 from studio.dialogue.tokens import match_at, remove_phrases, tokenize
 from studio.dialogue.vocabulary import Vocabulary
-from studio.scene import Scene
+from studio.scene import MAX_TWINS, Scene
 from studio.task.model import Param
+
+#: the most moves one sentence may expand to: no more than a scene has twins
+MAX_MOVES = MAX_TWINS
 
 INTENTS = (
     "teach",
@@ -175,7 +178,7 @@ class LanguageModel:
                 before = moves[-1].object.description if moves and moves[-1].object else None
                 for u in self._expanded(piece, text, positions, before):
                     moves.append(_same_as(u, moves[-1]) if same and moves else u)
-            moves = [m for m in moves if m.intent in ("teach", "reject")] or moves
+            moves = ([m for m in moves if m.intent in ("teach", "reject")] or moves)[:MAX_MOVES]
             if len(moves) > 1 and all(m.object is not None for m in moves):
                 return tuple(_goal_shared(moves))
             if len(moves) == 1 and moves[0].object is not None and moves[0].object.counted:

@@ -80,6 +80,8 @@ class Session:
 
     def __init__(self, scene: Scene, cell: Cell, window: FusionWindow | None = None) -> None:
         self.scene, self.cell = scene, cell
+        self._taking_moves = False  # _next_move's loop is running (see there)
+        self._hover_wanted: tuple[Param, Any] | None = None
         self.clock = 0.0
         self.lock = threading.RLock()
         self.language = LanguageModel(scene)
@@ -87,9 +89,7 @@ class Session:
         self.where = WorldQueries(scene, cell.world)
         self.fusion = Fusion(window)
         self.builder = ParameterBuilder(scene, self.language, self.where)
-        self.teaching = Teaching(
-            scene, self.log, self.where, lambda p, v: self.executor.hover(p, v), lambda: self.clock
-        )
+        self.teaching = Teaching(scene, self.log, self.where, self._hover, lambda: self.clock)
         self.executor = Executor(scene, cell, self.teaching, self.log, self.where)
         self.program = ProgramTeaching(scene, self.teaching, self.log)
         actions = EngineActions(
@@ -388,12 +388,35 @@ class Session:
             self.log.changed()
 
     def _next_move(self, modality: Modality) -> None:
-        """A program's next move, once the one taught now is complete; what was confirmed before
-        in the program is not asked again."""
-        self.program.accept_known()
-        u = self.program.next_move()
-        if u is not None:
-            self.intents.handle(u, modality, None)
+        """A program's next moves, each once the one taught before is complete; what was
+        confirmed before in the program is not asked again.
+
+        A loop, not recursion (issue 22): handling a move calls back here when it is taught;
+        that inner call returns at once and this loop takes the next move, so 499 moves
+        need one stack frame, not 499."""
+        if self._taking_moves:
+            return
+        self._taking_moves = True
+        try:
+            while True:
+                self.program.accept_known()
+                u = self.program.next_move()
+                if u is None:
+                    break
+                self.intents.handle(u, modality, None)
+        finally:
+            self._taking_moves = False
+        if self._hover_wanted is not None:  # the arm shows only the last move the loop reached
+            self.executor.hover(*self._hover_wanted)
+            self._hover_wanted = None
+
+    def _hover(self, param: Param, value: Any) -> None:
+        """The arm over a candidate; inside the moves loop only the last one counts (each hover
+        plans around every twin, so hovering per move made a list of n moves cost n²)."""
+        if self._taking_moves:
+            self._hover_wanted = (param, value)
+        else:
+            self.executor.hover(param, value)
 
     def _list_answered(self, yes: bool, modality: Modality) -> None:
         u = self.program.answer_list(yes)
