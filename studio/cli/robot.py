@@ -91,6 +91,7 @@ def _make_server(args: argparse.Namespace) -> RobotServer | None:
 
     pybullet is imported here, not at the top, so ``studio --help`` stays quick."""
     from studio.cli.cells import CellError, robot_cell
+    from studio.remote.ledger import default_ledger_path
     from studio.remote.server import RobotServer
     from studio.scene import SceneError, load_scene
 
@@ -115,6 +116,7 @@ def _make_server(args: argparse.Namespace) -> RobotServer | None:
         fixed=fixed,
         time_scale=args.time_scale,
         scene_info=info,
+        ledger=default_ledger_path(args.cell),
     )
 
 

@@ -21,6 +21,7 @@ from typing import Any
 
 import paho.mqtt.client as mqtt
 
+from studio.remote.budget import RateLimit
 from studio.remote.protocol import QOS, PayloadError, decode, encode, parse_broker_url
 
 log = logging.getLogger("studio.remote")
@@ -84,9 +85,18 @@ class Link:
         subscriptions: dict[str, str],
         handler: Handler,
         on_change: Callable[[bool], None] | None = None,
+        *,
+        fresh_only: frozenset[str] = frozenset(),
+        budgets: Mapping[str, RateLimit] | None = None,
+        over_budget: Callable[[str, bytes], None] | None = None,
     ) -> None:
         """``presence(state)`` builds the connection payload; ``subscriptions`` maps
-        topic filters to message kinds (the schema definition a payload must match)."""
+        topic filters to message kinds (the schema definition a payload must match).
+
+        Messages of a kind in ``fresh_only`` that the broker retained are ignored (a
+        retained command is a planted one: it would run at every start). A kind with a
+        ``budgets`` entry spends from it before its payload is even decoded; what is
+        over budget goes, undecoded, to ``over_budget``."""
         address = parse_broker_url(broker_url)
         self.host, self.port, self.tls = address.host, address.port, address.tls
         self.auth = BrokerAuth.from_env()
@@ -95,6 +105,9 @@ class Link:
         self.client_id = client_id
         self._presence_topic, self._presence = presence_topic, presence
         self._subscriptions, self._handler, self._on_change = subscriptions, handler, on_change
+        self._fresh_only, self._budgets = fresh_only, dict(budgets or {})
+        self._over_budget = over_budget
+        self.ignored_retained = 0  # retained messages of a fresh-only kind, ignored
         self._seq = itertools.count(1)
         self._connected = threading.Event()
         self._warned_unreachable = False
@@ -145,6 +158,11 @@ class Link:
 
     def wait_connected(self, timeout: float) -> bool:
         return self._connected.wait(timeout)
+
+    def budget_refused(self, kind: str) -> int:
+        """How many ``kind`` messages were over budget since the last call."""
+        budget = self._budgets.get(kind)
+        return 0 if budget is None else budget.take_refused()
 
     def next_seq(self) -> int:
         return next(self._seq)
@@ -204,6 +222,15 @@ class Link:
     def _on_message(self, _c: mqtt.Client, _u: Any, msg: mqtt.MQTTMessage) -> None:
         kind = self._kind_of(msg.topic)
         if kind is None:
+            return
+        if msg.retain and kind in self._fresh_only:
+            self.ignored_retained += 1
+            log.warning("%s: ignored a retained %s on %s", self.client_id, kind, msg.topic)
+            return
+        budget = self._budgets.get(kind)
+        if budget is not None and not budget.take():
+            if self._over_budget is not None:
+                self._over_budget(kind, bytes(msg.payload))
             return
         try:
             data = decode(kind, msg.payload)

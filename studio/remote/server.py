@@ -11,17 +11,20 @@ what makes QoS 1 (at-least-once) delivery exactly-once for results.
 from __future__ import annotations
 
 import itertools
+import json
 import logging
 import queue
 import threading
 import time
 import uuid
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from studio.pose import Pose
+from studio.remote.budget import COMMANDS_PER_S, DRAIN_PER_TICK, REFUSALS_PER_S, RateLimit
+from studio.remote.ledger import STARTED, CommandLedger
 from studio.remote.link import Link
 from studio.remote.protocol import (
     PayloadError,
@@ -37,7 +40,6 @@ log = logging.getLogger("studio.remote")
 
 LOOP_HZ = 60.0  # robot.advance and a state message per tick: the stream runs at this rate
 OBJECTS_HZ = 10.0  # twin poses and resting places (costly contact queries) this often
-RESULTS_KEPT = 5000  # finished command ids remembered for duplicate detection
 STUDIO_GRACE = 3.0  # seconds a vanished studio has to come back before its motion is stopped
 MAX_LAG = 0.25  # seconds behind the wall clock after which the loop stops catching up
 
@@ -62,10 +64,13 @@ class RobotServer:
         time_scale: float = 1.0,
         loop_hz: float = LOOP_HZ,
         scene_info: dict[str, str] | None = None,
+        ledger: Path | None = None,
     ) -> None:
         """``fixed`` are twins that never move (the table, a bolted-down box): measured once.
         ``time_scale`` > 1 runs a *simulated* robot faster than real time (tests); a
-        real arm is 1. ``scene_info`` ({"name", "hash"}) lets studios check they agree."""
+        real arm is 1. ``scene_info`` ({"name", "hash"}) lets studios check they agree.
+        ``ledger`` is the file of command ids run (:mod:`studio.remote.ledger`; None: in
+        memory only, forgotten on a restart)."""
         self.robot, self.topics = robot, Topics(cell)
         self.twins = tuple(t for t in twins if t not in fixed)
         self._fixed: dict[str, Any] | None = None
@@ -74,7 +79,12 @@ class RobotServer:
         self.session = uuid.uuid4().hex[:12]
         self.scene_info = scene_info
         self._inbox: queue.SimpleQueue[tuple[str, str, dict[str, Any]]] = queue.SimpleQueue()
-        self._results: OrderedDict[str, bytes] = OrderedDict()  # wire id -> the result as sent
+        #: wire id -> the result as sent, kept across restarts when ``ledger`` is a file
+        self.ledger = CommandLedger(ledger)
+        #: studio sessions whose presence this robot has seen (and not seen go for good)
+        self._studios_present: set[str] = set()
+        self._refusals = RateLimit(REFUSALS_PER_S)
+        self._next_flood_note = 0.0
         self._active: dict[str, _Active] = {}
         self._stop_ids = itertools.count(1)
         self._studios_gone: dict[str, float] = {}  # studio session -> when to stop its motions
@@ -96,12 +106,28 @@ class RobotServer:
                 t.studio_connections: "connection",
             },
             self._arrived,
+            fresh_only=frozenset({"command", "query"}),
+            budgets={"command": RateLimit(COMMANDS_PER_S)},
+            over_budget=self._over_budget,
         )
 
     def _arrived(self, kind: str, topic: str, data: dict[str, Any]) -> None:
         """Network thread: queue for the loop thread and wake it, so queries need not wait a tick."""
         self._inbox.put((kind, topic, data))
         self._wake.set()
+
+    def _over_budget(self, _kind: str, payload: bytes) -> None:
+        """Network thread: a command over the rate budget, refused with a reason while the
+        refusals' own budget lasts (read just far enough to find its id), else dropped."""
+        if len(payload) > 65536 or not self._refusals.take():
+            return
+        try:
+            wire_id = json.loads(payload).get("id")
+        except (ValueError, AttributeError):
+            return
+        if isinstance(wire_id, str) and 0 < len(wire_id) <= 128:
+            self._inbox.put(("refuse", "", {"id": wire_id}))
+            self._wake.set()
 
     def _presence(self, state: str) -> dict[str, Any]:
         return {
@@ -131,6 +157,7 @@ class RobotServer:
                     self._idle_until(deadline)
         finally:
             self.link.stop()
+            self.ledger.close()
 
     def _idle_until(self, deadline: float) -> None:
         """Wait for the next tick, answering arrivals at once (commands start, queries reply)."""
@@ -138,6 +165,8 @@ class RobotServer:
             if self._wake.wait(left):
                 self._wake.clear()
                 self._drain_inbox()
+                if not self._inbox.empty():
+                    self._wake.set()  # more than one drain's worth: the next wait returns at once
                 self._collect_results()
 
     def stop(self) -> None:
@@ -179,26 +208,54 @@ class RobotServer:
         except Exception:
             log.exception("robot %s: stopping after the fault failed too", self.topics.cell)
 
-    def _drain_inbox(self) -> None:
-        while True:
+    def _drain_inbox(self, limit: int = DRAIN_PER_TICK) -> None:
+        """At most ``limit`` arrivals: the tick's state goes out before the rest are read."""
+        for _ in range(limit):
             try:
                 kind, _topic, data = self._inbox.get_nowait()
             except queue.Empty:
-                return
+                break
             if kind == "command":
                 self._on_command(data)
+            elif kind == "refuse":
+                self._refuse(data["id"], "refused: too many commands (more than "
+                             f"{COMMANDS_PER_S:.0f} a second); send it again later")  # fmt: skip
             elif kind == "query":
                 self._on_query(data)
             else:
                 self._on_studio_presence(data)
+        self._note_flood()
+
+    def _note_flood(self) -> None:
+        now = time.monotonic()
+        if now < self._next_flood_note:
+            return
+        self._next_flood_note = now + 1.0
+        dropped = self.link.budget_refused("command")
+        if dropped:
+            log.warning(
+                "robot %s: refused %d commands over the %.0f a second budget",
+                self.topics.cell, dropped, COMMANDS_PER_S,
+            )  # fmt: skip
 
     def _on_command(self, data: dict[str, Any]) -> None:
         wire_id = data["id"]
-        if wire_id in self._results:  # a duplicate: the same answer again, nothing re-run
-            self.link.republish("result", self.topics.of("result"), self._results[wire_id])
+        known = self.ledger.get(wire_id)
+        if known is not None and wire_id not in self._active:
+            if known == STARTED:  # it was running when this robot stopped: never run twice
+                self._finish(wire_id, CommandResult(
+                    wire_id, "error", "interrupted: the robot restarted while running it; "
+                    "it is not run again"))  # fmt: skip
+            else:  # a duplicate: the same answer again, nothing re-run
+                self.link.republish("result", self.topics.of("result"), known)
             return
         if wire_id in self._active:
             return  # already running; its one result follows
+        if data["client"] not in self._studios_present:
+            self._refuse(wire_id, f"refused: no studio '{data['client']}' is present on cell "
+                         f"'{self.topics.cell}' (its connection topic says nothing)")  # fmt: skip
+            return
+        self.ledger.started(wire_id)
         try:
             command = command_from(data)
         except PayloadError as exc:
@@ -229,11 +286,22 @@ class RobotServer:
             answer.update(ok=False, message=f"{data['kind']} failed: {exc}"[:2000])
         self.link.publish("answer", self.topics.of("answer"), answer)
 
+    def _refuse(self, wire_id: str, reason: str) -> None:
+        """A command not run: one result saying why (with the state, without the twins'
+        costly poses), not recorded, so the same id may be sent again once welcome."""
+        body = result_body(
+            CommandResult(wire_id, "error", reason, None), self.session,
+            self._state_body(self.robot.state(), with_objects=False),
+        )  # fmt: skip
+        self.link.publish("result", self.topics.of("result"), body)
+
     def _on_studio_presence(self, data: dict[str, Any]) -> None:
-        """A studio gone (its last will, or OFFLINE) gets :data:`STUDIO_GRACE` to come back."""
+        """A studio seen ONLINE may command; one gone (its last will, or OFFLINE) gets
+        :data:`STUDIO_GRACE` to come back, then its motion stops and its commands are refused."""
         if data.get("role") != "studio":
             return
         if data["state"] == "ONLINE":
+            self._studios_present.add(data["session"])
             self._studios_gone.pop(data["session"], None)
         else:
             self._studios_gone[data["session"]] = time.monotonic() + STUDIO_GRACE
@@ -250,6 +318,7 @@ class RobotServer:
                 self._studios_gone[studio] = now + STUDIO_GRACE
             elif now > deadline:
                 del self._studios_gone[studio]
+                self._studios_present.discard(studio)
                 self._stop_commands_of(studio)
 
     def _stop_commands_of(self, studio: str) -> None:
@@ -274,9 +343,7 @@ class RobotServer:
         body = result_body(
             CommandResult(wire_id, res.status, res.message, res.held), self.session, state
         )
-        self._results[wire_id] = self.link.publish("result", self.topics.of("result"), body)
-        while len(self._results) > RESULTS_KEPT:
-            self._results.popitem(last=False)
+        self.ledger.finished(wire_id, self.link.publish("result", self.topics.of("result"), body))
         kind = active.command.kind if active else None
         event = _event_for_result(kind, res.status)
         if event:
