@@ -95,7 +95,7 @@ def special_files(folder: Path) -> None:
 def test_studio_report_skips_every_bad_file_with_one_line_and_still_writes(tmp_path):
     folder = tmp_path / "study"
     folder.mkdir()
-    write(folder / "good.jsonl", header(participant="=HYPERLINK(\"http://x\")"), GOOD_LINES)
+    write(folder / "good.jsonl", header(participant='=HYPERLINK("http://x")'), GOOD_LINES)
     for kind, (first, lines) in CRAFTED.items():
         if kind != "math_label":
             write(folder / f"{kind}.jsonl", first, lines)
@@ -118,7 +118,7 @@ def test_studio_report_skips_every_bad_file_with_one_line_and_still_writes(tmp_p
     with sheet.open(newline="") as f:
         rows = list(csv.DictReader(f))
     participants = {r["participant"] for r in rows}
-    assert participants == {"'=HYPERLINK(\"http://x\")", "a$^$b"}
+    assert participants == {'\'=HYPERLINK("http://x")', "a$^$b"}
 
 
 @pytest.mark.parametrize("label", ["=1+1", "+1", "-1", "@SUM(A1)", "\tx", "\rx"])

@@ -180,7 +180,7 @@ c = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id="flooder")
 c.max_queued_messages_set(0)
 c.connect("127.0.0.1", port)
 c.loop_start()
-body = {"client": "f1", "kind": "move_joints", "pose": None, "joints": %s, "force": None,
+body = {"client": "f1", "kind": "move_joints", "pose": None, "joints": JOINTS, "force": None,
         "speed": 1.0, "until_contact": False, "linear": False, "watch_held": None}
 start, n = time.monotonic(), 0
 while time.monotonic() - start < seconds:
@@ -215,7 +215,7 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
             results = [d for _, topic, d in listener.heard if topic.endswith("/result")]
         sent = int(flood.stdout.split()[-1])
         assert sent > 5000, flood.stderr
-        gaps = [b - a for a, b in zip(states, states[1:]) if start <= a <= end]
+        gaps = [b - a for a, b in zip(states, states[1:], strict=False) if start <= a <= end]
         assert gaps and max(gaps) < 1.0, (max(gaps, default=None), len(states), sent)
         assert studio.online
         refused = [r for r in results if "too many commands" in r["message"]]

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 from studio.cli import fail
 from studio.cli.cells import add_robot_arguments
-from studio.remote.link import BrokerAuth
+from studio.remote.link import BrokerAuth, refused_message
 from studio.remote.protocol import check_cell_name, parse_broker_url
 
 if TYPE_CHECKING:
@@ -83,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
         server.serve_forever()
     except KeyboardInterrupt:
         pass
+    if server.refused is not None:  # the same line and exit code as studio run
+        return fail("robot", refused_message(args.broker, server.refused))
     return 0
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from studio.pose import Pose
-from studio.remote.link import Link
+from studio.remote.link import Link, refused_message
 from studio.remote.protocol import (
     Topics,
     command_body,
@@ -357,10 +357,7 @@ def connect_robot(broker_url: str, cell: str, scene: Scene, timeout: float = 10.
     reachable, refused = robot.link.connected, robot.link.refused
     robot.close()
     if refused is not None:
-        raise RobotUnavailable(
-            f"the MQTT broker at {broker_url} refused the connection ({refused}); "
-            "check TEACHIN_MQTT_USERNAME and TEACHIN_MQTT_PASSWORD"
-        )
+        raise RobotUnavailable(refused_message(broker_url, refused))
     if not reachable:
         raise RobotUnavailable(f"cannot reach the MQTT broker at {broker_url} (is it running?)")
     raise RobotUnavailable(

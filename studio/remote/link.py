@@ -73,6 +73,14 @@ class BrokerAuth:
         return BrokerAuth(username, password, ca_file)
 
 
+def refused_message(broker_url: str, reason: str) -> str:
+    """One line for a broker that refused a participant, the same from every command."""
+    return (
+        f"the MQTT broker at {broker_url} refused the connection ({reason}); "
+        "check TEACHIN_MQTT_USERNAME and TEACHIN_MQTT_PASSWORD"
+    )
+
+
 class Link:
     """A paho client that keeps itself connected and subscribed; see the module docstring."""
 

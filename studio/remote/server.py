@@ -91,6 +91,8 @@ class RobotServer:
         self._prev: RobotState | None = None
         self._next_objects = 0.0
         self._objects_cache: tuple[float, dict[str, Any]] | None = None
+        #: why the broker refused this robot (``studio robot`` then exits 2), else None
+        self.refused: str | None = None
         self._stopping = threading.Event()
         self._wake = threading.Event()
         self._thread: threading.Thread | None = None
@@ -148,6 +150,9 @@ class RobotServer:
         deadline = time.monotonic()
         try:
             while not self._stopping.is_set():
+                if self.link.refused is not None and not self.link.connected:
+                    self.refused = self.link.refused  # bad credentials: retrying cannot help
+                    break
                 self.tick()
                 deadline += self.period
                 lag = time.monotonic() - deadline
