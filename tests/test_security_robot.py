@@ -170,8 +170,7 @@ def test_a_command_id_run_before_a_restart_is_not_run_again(broker, tmp_path):
         terminate(robot)
 
 
-FLOODER = (
-    """
+FLOODER = """
 import json, sys, time
 import paho.mqtt.client as mqtt
 from studio.remote.protocol import encode
@@ -189,9 +188,7 @@ while time.monotonic() - start < seconds:
 time.sleep(0.5)
 c.loop_stop()
 print(n, flush=True)
-"""
-    % NEAR
-)
+""".replace("JOINTS", json.dumps(NEAR))
 
 
 def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
