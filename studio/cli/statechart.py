@@ -19,9 +19,9 @@ from typing import Any
 from studio import jsonio
 from studio.cli import fail, warn
 from studio.formats.program_file import is_program, load_program, program_chart
+from studio.formats.statechart import model_chart, task_chart
 from studio.formats.taskfile import TaskFileError, load_task
 from studio.scene import Scene, SceneError, load_scene
-from studio.formats.statechart import model_chart, task_chart
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -105,3 +105,13 @@ def not_understood(text: str) -> str:
     ):
         return "Hello! Tell me what to pick and where to put it, or say 'help'."
     return "Sorry, I didn't understand that. Say 'help' to hear what I understand."
+
+
+def resumed_run(step: int, steps: int) -> str:
+    """After a restart that interrupted a program: where it resumes, and that nothing moves."""
+    left = steps - step + 1
+    return (
+        f"The studio stopped while step {step} of {steps} was running. "
+        f"I kept the program from that step on ({number(left) if left < 10 else left} "
+        f"step{'s' if left != 1 else ''}). Nothing moves until you say go."
+    )

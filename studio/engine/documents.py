@@ -138,7 +138,10 @@ class SessionDocuments:
         return None if program is None else program.to_json()
 
     def autosaved(self) -> Autosaved:
-        """What an autosave keeps of this session: the task being taught and the ones done."""
+        """What an autosave keeps of this session: the task being taught and the ones done;
+        while a program runs, the whole program (see :meth:`_autosaved_run`)."""
+        if self.program.running is not None and self.program.run:
+            return self._autosaved_run()
         steps = [t.to_json() for t in self.program.steps]
         moves, unconfirmed = self.program.waiting()
         return Autosaved(
@@ -148,6 +151,24 @@ class SessionDocuments:
             steps,
             [KeptMove.of(self.builder.move_values(u), u.listed) for u in moves],
             unconfirmed,
+        )
+
+    def _autosaved_run(self) -> Autosaved:
+        """A running program as a program still to run from the step on the robot: the steps
+        done among the finished tasks, the running one and those to come as the program's
+        steps, the last of them the task in memory. The studio may be killed at any moment
+        of a run and lose none of it (issue 22)."""
+        run, at = self.program.run, self.program.running or 0
+        *rest, last = run[at:]
+        state = last.to_state(self.teaching.scene)
+        return Autosaved(
+            dict(state.memory),
+            {p: last.provenance[p] for p in last.provenance if last.taught(p)},
+            [*self.teaching.completed_tasks, *(t.to_json() for t in run[:at])],
+            [t.to_json() for t in rest],
+            [],
+            False,
+            {"step": at + 1, "steps": len(run)},
         )
 
 

@@ -189,7 +189,9 @@ class Session:
 
     @_robot_guard
     def run_task(self) -> None:
-        self.executor.start()
+        """Button 'Run task': the same as saying "go" (a program runs all its steps; this
+        started only the task taught last, dropping a program's other steps)."""
+        self._execute()
 
     @_robot_guard
     def show_plan(self) -> None:
@@ -390,6 +392,10 @@ class Session:
             self.teaching.resume(state, {p: v for p, v in saved.provenance.items() if p in memory})
             if self.program.listed is None:
                 self._next_move(Modality.TYPED)  # the task kept was complete: the next move begins
+            if saved.interrupted is not None:
+                self.log.say(
+                    replies.resumed_run(saved.interrupted["step"], saved.interrupted["steps"])
+                )
             self.log.changed()
 
     def _next_move(self, modality: Modality) -> None:

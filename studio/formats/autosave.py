@@ -48,6 +48,10 @@ class Autosaved:
     pending_moves: list[KeptMove] = field(default_factory=list)
     #: the pending moves are "all the cubes", whose list the person had not yet confirmed
     list_unconfirmed: bool = False
+    #: saved while a program ran: ``{"step": k, "steps": n}``, step k of n on the robot. The
+    #: steps from k on are then ``program_steps`` and the task in ``memory``; those before k
+    #: are in ``completed_tasks``. A restart resumes at step k, saying so, running nothing.
+    interrupted: dict[str, int] | None = None
 
     def to_json(self, scene: Scene) -> dict[str, Any]:
         steps: dict[str, Any] = (
@@ -57,6 +61,8 @@ class Autosaved:
             steps["pending_moves"] = [m.to_json() for m in self.pending_moves]
         if self.list_unconfirmed and self.pending_moves:
             steps["list_unconfirmed"] = True
+        if self.interrupted is not None:
+            steps["interrupted"] = dict(self.interrupted)
         return {
             "format": FORMAT,
             "scene": {"name": scene.name, "hash": scene.content_hash},
@@ -212,4 +218,5 @@ def autosave_from_json(data: Any, scene: Scene, where: str = "<autosave>") -> Au
         list(data.get("program_steps", [])),
         pending,
         bool(data.get("list_unconfirmed", False)),
+        data.get("interrupted"),
     )
