@@ -245,7 +245,11 @@ def test_duplicate_and_stale_messages_are_ignored(broker: Broker, serve, studio)
     time.sleep(0.3)
     assert robot.result(cid) == first
     assert robot.state().joints[0] != 9.0 and robot.ignored >= 2
-    # the same command id twice: the stored result again, not executed twice
+    # the same command id twice: the stored result again, not executed twice (the raw
+    # client announces itself as a studio first: a robot obeys only studios it has seen)
+    online = {"session": "raw", "role": "studio", "state": "ONLINE"}
+    raw.send(topics.studio_connection("raw"), online, retain=True)
+    time.sleep(0.3)
     raw.messages.clear()
     raw.send(
         topics.of("command"),
@@ -368,6 +372,8 @@ def test_a_studio_that_vanishes_mid_motion_gets_its_motion_stopped(
     c.will_set(topics.studio_connection("vanishing"), will, qos=1, retain=True)
     c.connect("127.0.0.1", broker.port)
     c.loop_start()
+    online = {"session": "vanishing", "role": "studio", "state": "ONLINE"}
+    c.publish(topics.studio_connection("vanishing"), encode(online, 0), qos=1, retain=True)
     slow = {
         "id": "vanishing:1",
         "client": "vanishing",

@@ -158,8 +158,8 @@ def test_kill_9_during_each_step_of_a_real_studio_serve_loses_no_step(scene, tmp
                     timeout=90_000
                 )
                 time.sleep(3.0)  # nothing may start by itself
-                now = saved(autosave)
-                assert "interrupted" not in now, now
+                now = saved(autosave)  # untouched, or rewritten by a studio not running
+                assert now == at_kill or "interrupted" not in now, now
                 assert len(now.get("program_steps", [])) == STEPS - step
                 assert len(now["completed_tasks"]) == step - 1
                 assert now["memory"]["object"] == at_kill["memory"]["object"]

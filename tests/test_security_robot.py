@@ -206,7 +206,13 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
             env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)},
         )  # fmt: skip
         end = time.monotonic()
-        time.sleep(1.0)
+
+        def refusals() -> list[dict]:  # results queue behind QoS 1's in-flight window: late
+            with listener.lock:
+                return [d for _, tp, d in listener.heard
+                        if tp.endswith("/result") and "too many commands" in d["message"]]  # fmt: skip
+
+        wait_for(refusals, 30, "a refusal saying why")
         with listener.lock:
             states = [t for t, topic, _ in listener.heard if topic.endswith("/state")]
             results = [d for _, topic, d in listener.heard if topic.endswith("/result")]
@@ -215,8 +221,8 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
         gaps = [b - a for a, b in zip(states, states[1:], strict=False) if start <= a <= end]
         assert gaps and max(gaps) < 1.0, (max(gaps, default=None), len(states), sent)
         assert studio.online
-        refused = [r for r in results if "too many commands" in r["message"]]
-        assert refused, results[-3:]
+        assert all(r["status"] == "error" for r in refusals())
+        assert len(results) < sent  # the excess was refused or dropped, not run
         studio.close()
     finally:
         listener.close()
