@@ -30,17 +30,17 @@ from studio.remote.protocol import (
     PayloadError,
     Topics,
     command_from,
-    objects_body,
     result_body,
     state_body,
 )
+from studio.remote.studios import Studios
+from studio.remote.twin_poses import TwinPoses
 from studio.robot import Cell, Command, CommandResult, RobotState
 
 log = logging.getLogger("studio.remote")
 
 LOOP_HZ = 60.0  # robot.advance and a state message per tick: the stream runs at this rate
 OBJECTS_HZ = 10.0  # twin poses and resting places (costly contact queries) this often
-STUDIO_GRACE = 3.0  # seconds a vanished studio has to come back before its motion is stopped
 MAX_LAG = 0.25  # seconds behind the wall clock after which the loop stops catching up
 
 
@@ -72,25 +72,22 @@ class RobotServer:
         ``ledger`` is the file of command ids run (:mod:`studio.remote.ledger`; None: in
         memory only, forgotten on a restart)."""
         self.robot, self.topics = robot, Topics(cell)
-        self.twins = tuple(t for t in twins if t not in fixed)
-        self._fixed: dict[str, Any] | None = None
-        self._fixed_ids = tuple(t for t in twins if t in fixed)
+        self._poses = TwinPoses(robot, twins, fixed, cell)
+        self.twins = self._poses.moving
         self.time_scale, self.period = float(time_scale), 1.0 / loop_hz
         self.session = uuid.uuid4().hex[:12]
         self.scene_info = scene_info
         self._inbox: queue.SimpleQueue[tuple[str, str, dict[str, Any]]] = queue.SimpleQueue()
         #: wire id -> the result as sent, kept across restarts when ``ledger`` is a file
         self.ledger = CommandLedger(ledger)
-        #: studio sessions whose presence this robot has seen (and not seen go for good)
-        self._studios_present: set[str] = set()
+        #: the studios whose presence this robot has seen: only they may command it
+        self._studios = Studios()
         self._refusals = RateLimit(REFUSALS_PER_S)
         self._next_flood_note = 0.0
         self._active: dict[str, _Active] = {}
         self._stop_ids = itertools.count(1)
-        self._studios_gone: dict[str, float] = {}  # studio session -> when to stop its motions
         self._prev: RobotState | None = None
         self._next_objects = 0.0
-        self._objects_cache: tuple[float, dict[str, Any]] | None = None
         #: why the broker refused this robot (``studio robot`` then exits 2), else None
         self.refused: str | None = None
         self._stopping = threading.Event()
@@ -228,7 +225,7 @@ class RobotServer:
             elif kind == "query":
                 self._on_query(data)
             else:
-                self._on_studio_presence(data)
+                self._studios.heard(data)
         self._note_flood()
 
     def _note_flood(self) -> None:
@@ -256,7 +253,7 @@ class RobotServer:
             return
         if wire_id in self._active:
             return  # already running; its one result follows
-        if data["client"] not in self._studios_present:
+        if data["client"] not in self._studios:
             self._refuse(wire_id, f"refused: no studio '{data['client']}' is present on cell "
                          f"'{self.topics.cell}' (its connection topic says nothing)")  # fmt: skip
             return
@@ -300,31 +297,10 @@ class RobotServer:
         )  # fmt: skip
         self.link.publish("result", self.topics.of("result"), body)
 
-    def _on_studio_presence(self, data: dict[str, Any]) -> None:
-        """A studio seen ONLINE may command; one gone (its last will, or OFFLINE) gets
-        :data:`STUDIO_GRACE` to come back, then its motion stops and its commands are refused."""
-        if data.get("role") != "studio":
-            return
-        if data["state"] == "ONLINE":
-            self._studios_present.add(data["session"])
-            self._studios_gone.pop(data["session"], None)
-        else:
-            self._studios_gone[data["session"]] = time.monotonic() + STUDIO_GRACE
-
     def _stop_for_gone_studios(self) -> None:
-        """The dead-man's switch: stop the motions of a studio that stayed away.
-
-        Mosquitto also fires every last will when it shuts down, so a broker restart
-        looks like a dead studio; the grace runs only while this robot is connected,
-        giving the studio time to reconnect and announce itself again."""
-        now = time.monotonic()
-        for studio, deadline in list(self._studios_gone.items()):
-            if not self.link.connected:
-                self._studios_gone[studio] = now + STUDIO_GRACE
-            elif now > deadline:
-                del self._studios_gone[studio]
-                self._studios_present.discard(studio)
-                self._stop_commands_of(studio)
+        """The dead-man's switch: stop the motions of a studio that stayed away."""
+        for studio in self._studios.given_up(self.link.connected):
+            self._stop_commands_of(studio)
 
     def _stop_commands_of(self, studio: str) -> None:
         if any(a.client == studio and a.command.kind != "stop" for a in self._active.values()):
@@ -373,30 +349,8 @@ class RobotServer:
         self.link.publish("event", self.topics.of("event"), body)
 
     def _state_body(self, state: RobotState, with_objects: bool) -> dict[str, Any]:
-        objects = self._objects() if with_objects else None
+        objects = self._poses.body() if with_objects else None
         return state_body(state, list(self._active), objects)
-
-    def _objects(self) -> dict[str, Any]:
-        """Twin poses and resting places, measured at most once per robot time (they cost
-        ~6 ms for nine twins; several results in one tick share them)."""
-        now = self.robot.state().time
-        if self._objects_cache is not None and self._objects_cache[0] == now:
-            return self._objects_cache[1]
-        if self._fixed is None:
-            self._fixed = self._measure(self._fixed_ids)
-        body = {**self._fixed, **self._measure(self.twins)}
-        self._objects_cache = (now, body)
-        return body
-
-    def _measure(self, twins: Sequence[str]) -> dict[str, Any]:
-        poses, resting = {}, {}
-        for twin in twins:
-            try:
-                poses[twin] = self.robot.world.pose_of(twin)
-                resting[twin] = self.robot.world.resting_in(twin)
-            except Exception:  # a twin the robot cannot see right now is left out
-                log.debug("robot %s: no pose for %s", self.topics.cell, twin, exc_info=True)
-        return objects_body(poses, resting)
 
 
 def _event_for_result(kind: str | None, status: str) -> str | None:
