@@ -21,7 +21,7 @@ import paho.mqtt.client as mqtt
 import pytest
 
 from studio.remote.broker import Broker, terminate
-from studio.remote.client import connect_robot
+from studio.remote.client import STATE_SILENCE, connect_robot
 from studio.remote.protocol import Topics, encode
 from studio.scene import load_scene
 
@@ -219,7 +219,14 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
         sent = int(flood.stdout.split()[-1])
         assert sent > 5000, flood.stderr
         gaps = [b - a for a, b in zip(states, states[1:], strict=False) if start <= a <= end]
-        assert gaps and max(gaps) < 1.0, (max(gaps, default=None), len(states), sent)
+        # a studio marks a robot offline after STATE_SILENCE (2 s) without a state: the flood
+        # made it 10 s; three quarters of that silence is the bar (a loaded 2-core machine
+        # adds pauses of its own)
+        assert gaps and max(gaps) < 0.75 * STATE_SILENCE, (
+            max(gaps, default=None),
+            len(states),
+            sent,
+        )
         assert studio.online
         assert all(r["status"] == "error" for r in refusals())
         assert len(results) < sent  # the excess was refused or dropped, not run
