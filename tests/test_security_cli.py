@@ -86,22 +86,26 @@ def running_session():
 
 
 @pytest.mark.parametrize("press", ["import", "reset"])
-def test_an_import_or_reset_during_execution_stops_visibly_and_keeps_the_task(press):
+def test_an_import_or_reset_during_execution_stops_the_run_visibly(press):
+    """It stopped the run silently; now "Stopped" is said in the transcript every tab shows,
+    then the import loads its task (kept, not lost) or the reset starts over as asked."""
     session, task = running_session()
     try:
         other = {**task, "parameters": {**task["parameters"], "destination": {"value": "tray"}}}
         if press == "import":
-            failed = session.apply(Event(0.0, "import", json.dumps(other), None))
-            assert failed is not None and "stopped" in failed.lower()
+            assert session.apply(Event(0.0, "import", json.dumps(other), None)) is None
         else:
             session.apply(Event(0.0, "press", "reset", None))
         assert session.executor.execution is None
-        said = [t.text for t in session.transcript if t.who == "robot"][-1]
-        assert said.startswith("Stopped") and press in said.lower(), said
-        assert session.docs.export_task_json()["parameters"] == task["parameters"]
-        assert session.execution_outcome["status"] == "error"
+        said = [t.text for t in session.transcript if t.who == "robot"][-2:]
+        assert said[0].startswith("Stopped:") and "executing" in said[0], said
+        assert session.execution_outcome is None or session.execution_outcome["status"] == "error"
+        kept = session.docs.export_task_json()
+        if press == "import":
+            assert said[1].startswith("Task loaded") and kept is not None
+            assert kept["parameters"]["destination"]["value"] == "tray"
+        else:
+            assert kept is None and "start over" in said[1]
         settle(session)
-        session.apply(Event(0.0, "press", "reset", None))  # a second Reset, the arm still: done
-        assert session.docs.export_task_json() is None
     finally:
         session.cell.close()

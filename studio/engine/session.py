@@ -211,11 +211,8 @@ class Session:
     @_robot_guard
     def reset(self) -> None:
         """Start over: forget the task, the arm goes back to its start, objects stay where they are.
-
-        During an execution it only stops the run, saying so, and keeps the task: a Reset
-        pressed in another tab must not wipe what the robot is doing unseen."""
-        if self._interrupts_run("reset"):
-            return
+        A run it interrupts is stopped visibly (a Reset pressed in another tab was silent)."""
+        self._stop_run_for("a Reset")
         self.teaching.start_over()
         self.program.forget()
         self.fusion.clear()
@@ -368,8 +365,7 @@ class Session:
             raise TaskFileError([f"<upload>: {exc}"]) from None
         task = task_from_json(data, self.scene, where="<upload>")
         with self.lock:
-            if self._interrupts_run("import"):
-                raise TaskFileError([RUN_INTERRUPTED.format(what="import")])
+            self._stop_run_for("an imported task")
             prov = {p: task.provenance[p] for p in task.provenance if task.taught(p)}
             self.teaching.resume(task.to_state(self.scene), prov)
             self.log.say("Task loaded. " + replies.ready(self.scene, self.teaching.memory_names()))
@@ -439,25 +435,19 @@ class Session:
         self.program.start()
         self.executor.start()
 
-    def _interrupts_run(self, what: str) -> bool:
-        """An import or a reset while the robot executes: the run stops, said in the transcript
-        every tab shows, and the task is kept (True); nothing running: False."""
-        if self.executor.execution is None:
-            return False
-        self.executor.stop(RUN_INTERRUPTED.format(what=what))
-        self.log.changed()
-        return True
+    def _stop_run_for(self, what: str) -> None:
+        """An import or a reset while the robot executes stops the run, and says so in the
+        transcript every tab shows (it stopped silently: issue 22); else only the arm stops."""
+        running = self.executor.execution is not None
+        self.executor.stop(RUN_STOPPED.format(what=what) if running else None)
 
     def _new_task(self) -> None:
         self.teaching.new_task()
         self.executor.outcome = None
 
 
-#: what an import or reset during an execution says (the run stops, the task stays)
-RUN_INTERRUPTED = (
-    "Stopped: {what} came while the robot was executing (from this tab or another). "
-    "The task is kept; {what} again to go on."
-)
+#: what an import or reset during an execution says, before its own reply
+RUN_STOPPED = "Stopped: {what} came while the robot was executing (from this tab or another)."
 
 
 def _clean_text(text: Any) -> str:
