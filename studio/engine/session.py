@@ -90,6 +90,8 @@ class Session:
         front end chooses it, :func:`studio.kinematic.kinematic_cell`: the engine imports no
         back end)."""
         self.scene, self.cell, self.ghost_cell = scene, cell, ghost_cell
+        self._taking_moves = False  # _next_move's loop is running (see there)
+        self._hover_wanted: tuple[Param, Any] | None = None
         self.clock = 0.0
         self.lock = threading.RLock()
         self.language = LanguageModel(scene)
@@ -97,9 +99,7 @@ class Session:
         self.where = WorldQueries(scene, cell.world)
         self.fusion = Fusion(window)
         self.builder = ParameterBuilder(scene, self.language, self.where)
-        self.teaching = Teaching(
-            scene, self.log, self.where, lambda p, v: self.executor.hover(p, v), lambda: self.clock
-        )
+        self.teaching = Teaching(scene, self.log, self.where, self._hover, lambda: self.clock)
         self.executor = Executor(
             scene, cell, self.teaching.machine, _Narration(self), self.where, ghost_cell
         )
@@ -201,7 +201,9 @@ class Session:
 
     @_robot_guard
     def run_task(self) -> None:
-        self.executor.start()
+        """Button 'Run task': the same as saying "go" (a program runs all its steps; this
+        started only the task taught last, dropping a program's other steps)."""
+        self._execute()
 
     @_robot_guard
     def show_plan(self) -> None:
@@ -220,8 +222,9 @@ class Session:
 
     @_robot_guard
     def reset(self) -> None:
-        """Start over: forget the task, the arm goes back to its start, objects stay where they are."""
-        self.executor.stop(None)
+        """Start over: forget the task, the arm goes back to its start, objects stay where they are.
+        A run it interrupts is stopped visibly (a Reset pressed in another tab was silent)."""
+        self._stop_run_for("a Reset")
         self.teaching.start_over()
         self.program.forget()
         self.fusion.clear()
@@ -373,7 +376,7 @@ class Session:
             raise TaskFileError([f"<upload>: {exc}"]) from None
         task = task_from_json(data, self.scene, where="<upload>")
         with self.lock:
-            self.executor.stop(None)
+            self._stop_run_for("an imported task")
             prov = {p: task.provenance[p] for p in task.provenance if task.taught(p)}
             self.teaching.resume(task.to_state(self.scene), prov)
             self.log.say("Task loaded. " + replies.ready(self.scene, self.teaching.memory_names()))
@@ -396,15 +399,42 @@ class Session:
             self.teaching.resume(state, {p: v for p, v in saved.provenance.items() if p in memory})
             if self.program.listed is None:
                 self._next_move(Modality.TYPED)  # the task kept was complete: the next move begins
+            if saved.interrupted is not None:
+                self.log.say(
+                    replies.resumed_run(saved.interrupted["step"], saved.interrupted["steps"])
+                )
             self.log.changed()
 
     def _next_move(self, modality: Modality) -> None:
-        """A program's next move, once the one taught now is complete; what was confirmed before
-        in the program is not asked again."""
-        self.program.accept_known()
-        u = self.program.next_move()
-        if u is not None:
-            self.intents.handle(u, modality, None)
+        """A program's next moves, each once the one taught before is complete; what was
+        confirmed before in the program is not asked again.
+
+        A loop, not recursion (issue 22): handling a move calls back here when it is taught;
+        that inner call returns at once and this loop takes the next move, so 499 moves
+        need one stack frame, not 499."""
+        if self._taking_moves:
+            return
+        self._taking_moves = True
+        try:
+            while True:
+                self.program.accept_known()
+                u = self.program.next_move()
+                if u is None:
+                    break
+                self.intents.handle(u, modality, None)
+        finally:
+            self._taking_moves = False
+        if self._hover_wanted is not None:  # the arm shows only the last move the loop reached
+            self.executor.hover(*self._hover_wanted)
+            self._hover_wanted = None
+
+    def _hover(self, param: Param, value: Any) -> None:
+        """The arm over a candidate; inside the moves loop only the last one counts (each hover
+        plans around every twin, so hovering per move made a list of n moves cost n²)."""
+        if self._taking_moves:
+            self._hover_wanted = (param, value)
+        else:
+            self.executor.hover(param, value)
 
     def _list_answered(self, yes: bool, modality: Modality) -> None:
         u = self.program.answer_list(yes)
@@ -416,9 +446,19 @@ class Session:
         self.program.start()
         self.executor.start()
 
+    def _stop_run_for(self, what: str) -> None:
+        """An import or a reset while the robot executes stops the run, and says so in the
+        transcript every tab shows (it stopped silently: issue 22); else only the arm stops."""
+        running = self.executor.execution is not None
+        self.executor.stop(RUN_STOPPED.format(what=what) if running else None)
+
     def _new_task(self) -> None:
         self.teaching.new_task()
         self.executor.outcome = None
+
+
+#: what an import or reset during an execution says, before its own reply
+RUN_STOPPED = "Stopped: {what} came while the robot was executing (from this tab or another)."
 
 
 class _Narration:
