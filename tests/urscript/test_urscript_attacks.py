@@ -122,7 +122,8 @@ def test_a_twin_id_with_a_trailing_newline_fails_the_schema():
     for name in ("scene", "task", "mqtt", "program", "autosave", "recording"):
         text = json.dumps(schemas.schema(name))
         for pattern in re.findall(r'"pattern": "((?:[^"\\]|\\.)*)"', text):
-            assert json.loads(f'"{pattern}"').endswith("$(?!\\n)"), (name, pattern)
+            ends = ("$(?!\\n)", "(?![\\s\\S])")  # both refuse a final newline
+            assert json.loads(f'"{pattern}"').endswith(ends), (name, pattern)
 
 
 def test_a_task_whose_scene_name_has_a_newline_is_refused():
