@@ -151,7 +151,7 @@ def _grip_lines(seg: Grip, options: ExportOptions) -> list[str]:
             return [f"rq_move_and_wait(0){comment}"]
         force = robotiq_force(seg.force or 0.0)
         return [
-            f"rq_set_force({force})  # {seg.force:g} N on the 2F-85's 0..255 scale",
+            f"rq_set_force({force})  # {_force_comment(seg.force or 0.0, force)}",
             f"rq_move_and_wait(255){comment}",
         ]
     setter = "set_tool_digital_out" if options.gripper == "tool-do" else "set_digital_out"
@@ -159,6 +159,17 @@ def _grip_lines(seg: Grip, options: ExportOptions) -> list[str]:
         f"{setter}({options.gripper_output}, {seg.close}){comment}",
         f"sleep({DO_GRIP_WAIT:g})  # let the jaws settle",
     ]
+
+
+def _force_comment(taught: float, setting: int) -> str:
+    """What the force setting sends, in newtons, and the taught force when the 2F-85 cannot give it."""
+    lo, hi = ROBOTIQ_FORCE_RANGE
+    sent = robotiq_newtons(setting)
+    scale = f"setting {setting} of 0..255 = {lo:g}..{hi:g} N"
+    if taught < lo or taught > hi:
+        edge = "least" if taught < lo else "most"
+        return f"sends {sent:.0f} N, the 2F-85's {edge} ({scale}); taught {taught:g} N"
+    return f"sends {sent:.0f} N ({scale}); taught {taught:g} N"
 
 
 def _wait_lines(seg: WaitForPerson, options: ExportOptions) -> list[str]:
