@@ -119,6 +119,9 @@ def run(args: argparse.Namespace) -> int:
         handover_timeout=args.handover_timeout,
         gripper_mass=args.gripper_mass,
     )
+    from studio.motion.kernels import prepare
+
+    prepare()
     try:
         text = export_urscript(task, scene, options, Path(args.task).name, __version__)
     except ProgramError as exc:

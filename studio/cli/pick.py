@@ -88,8 +88,10 @@ def run(args: argparse.Namespace) -> int:
         return fail("pick", "--force must be between 0 and 200 newtons")
     from studio.execution.placement import PickPlace
     from studio.execution.skill import Execution, run_blocking
+    from studio.motion.kernels import prepare
     from studio.sim.robot import sim_cell
 
+    prepare()  # a cold numba cache says so (about 30 s, once) before the silent compile
     cell = sim_cell(scene)
     try:
         task = PickPlace.with_defaults(

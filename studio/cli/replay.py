@@ -116,8 +116,10 @@ def run(args: argparse.Namespace) -> int:
         return fail("replay", str(exc))
     from studio.execution.placement import pick_place_of
     from studio.execution.skill import Execution, run_blocking
+    from studio.motion.kernels import prepare
     from studio.sim.robot import SimRobot
 
+    prepare()
     robot = SimRobot(scene)  # the simulator itself: replay moves twins about in its world
     cell = robot.cell
     try:
@@ -186,8 +188,10 @@ def run_script(args: argparse.Namespace) -> int:
         check_clear(moves, scene)
     except ValueError as exc:
         return fail("replay", str(exc))
+    from studio.motion.kernels import prepare
     from studio.sim.robot import SimRobot
 
+    prepare()
     robot = SimRobot(scene)
     cell = robot.cell
     try:

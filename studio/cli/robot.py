@@ -99,6 +99,9 @@ def _make_server(args: argparse.Namespace) -> RobotServer | None:
     except (SceneError, OSError) as exc:
         fail("robot", str(exc))
         return None
+    from studio.motion.kernels import prepare
+
+    prepare()
     try:
         cell = robot_cell(args, scene)
     except CellError as exc:

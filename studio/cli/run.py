@@ -135,6 +135,10 @@ def run(args: argparse.Namespace) -> int:
         check_ids(events, scene.ids)
     except ScriptError as exc:
         return fail("run", f"{args.script}: {exc}")
+    if not args.broker:
+        from studio.motion.kernels import prepare
+
+        prepare()
     try:
         cell = build_cell(args, scene)
     except CellError as exc:

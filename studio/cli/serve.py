@@ -292,7 +292,10 @@ def run(args: argparse.Namespace) -> int:
     if args.port is None and port != DEFAULT_PORT:
         print(f"port {DEFAULT_PORT} is taken; using {port}", flush=True)
     from studio.cli.cells import CellError, build_cell
+    from studio.motion.kernels import prepare
 
+    # the numba kernels compile (once, about 30 s) while the page loads, not at the first Confirm
+    threading.Thread(target=prepare, name="prepare-kernels", daemon=True).start()
     try:
         cell = build_cell(args, scene)
     except CellError as exc:

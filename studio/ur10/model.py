@@ -42,11 +42,12 @@ class RobotModelError(RuntimeError):
 
 @lru_cache(maxsize=1)
 def example_robot_data_root() -> Path:
-    """The folder that ``package://example-robot-data/`` stands for."""
-    try:
-        import cmeel  # noqa: F401  (example-robot-data installs under cmeel.prefix)
-    except ImportError:
-        pass
+    """The folder that ``package://example-robot-data/`` stands for.
+
+    example-robot-data installs under ``cmeel.prefix/`` in site-packages; the folder is
+    found from the install paths alone. ``cmeel`` itself is a build backend and is not
+    imported: its import makes a ``TemporaryDirectory`` it never cleans up, which printed
+    a ResourceWarning at every ``studio serve``."""
     import sysconfig
 
     candidates = [
