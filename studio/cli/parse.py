@@ -5,12 +5,15 @@ For evaluating the language understanding on its own, without a session:
 ``studio parse --batch corpus.jsonl`` reads ``{"text": ..., "scene": ...}`` lines and writes
 one frame a line, in order, building each scene's language model once. An utterance of
 several moves ("put the red cube in the box and the blue cube in the tray") adds a
-``program`` list: one params object per move, in order.
+``program`` list: one params object per move, in order. Every frame carries ``reply``:
+what the robot would first say to it in a fresh session (why a frame is empty: "I don't
+see the red cube here; ..."), or null for a command such as "go".
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 from collections.abc import Iterable, Iterator, Sequence
@@ -19,10 +22,14 @@ from typing import Any, TextIO
 
 from studio import jsonio
 from studio.cli import fail
+from studio.dialogue.first_reply import FirstReply
 from studio.dialogue.language import PERSON, LanguageModel, Reference, Understanding
-from studio.dialogue.params import bounded_lift
+from studio.dialogue.params import ParameterBuilder, bounded_lift
 from studio.grasp import default_grasp, lifted
+from studio.pose import Pose
 from studio.scene import SceneError, load_scene
+from studio.tracked_world import TrackedWorld
+from studio.world.queries import WorldQueries
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -49,11 +56,21 @@ def run(args: argparse.Namespace) -> int:
 
 
 def program_frame(moves: Sequence[Understanding], model: LanguageModel) -> dict[str, Any]:
-    """The frame of the first move, and with several moves a ``program``: each move's params."""
+    """The frame of the first move, and with several moves a ``program``: each move's params;
+    ``reply``: the robot's first words to the first move."""
     first = frame(moves[0], model)
     if len(moves) > 1:
         first["program"] = [frame(u, model)["params"] for u in moves]
+    first["reply"] = first_reply(model).reply(moves[0])
     return first
+
+
+@functools.lru_cache(maxsize=16)
+def first_reply(model: LanguageModel) -> FirstReply:
+    """The dialogue's replies for a scene's model, its twins where the scene file puts them."""
+    scene = model.scene
+    world = TrackedWorld(scene, tcp=lambda: Pose((0.0, 0.0, 0.0)))
+    return FirstReply(scene, ParameterBuilder(scene, model, WorldQueries(scene, world)))
 
 
 def frame(u: Understanding, model: LanguageModel) -> dict[str, Any]:

@@ -258,35 +258,38 @@ class Teaching:
         ]
         return "Noted: " + ", ".join(names) + ". " + self.next_question()
 
-    def _what_is_here(self) -> str:
-        kinds = _counted(self.scene)
-        head = kinds[:8] if len(kinds) <= 8 else kinds[:7]
-        listed = ", ".join(head[:-1]) + " and " + head[-1] if len(head) > 1 else "".join(head)
-        return listed + (" and more" if len(kinds) > 8 else "")
-
     def ungroundable_text(self, u: Understanding) -> str:
         """Why words that named something taught nothing."""
-        ref = u.object or u.destination
-        if ref is not None and ref.deictic:
-            return "Which one do you mean? Please point at it."
-        dest = u.destination
-        if dest is not None and dest.candidates and dest.candidates[0] != "person":
-            named = replies.describe(self.scene, dest.candidates[0])
-            options = ", ".join(replies.describe(self.scene, t.id) for t in self.scene.destinations)
-            return f"{named.capitalize()} isn't something I can put things in or on; I can use {options}."
-        if u.object is not None:
-            words = u.object.text.lower()
-            fixed = [
-                t for t in self.scene.twins if not t.graspable and any(n in words for n in t.nouns)
-            ]
-            if fixed:
-                return (
-                    f"I can't pick up {replies.describe(self.scene, fixed[0].id)}. "
-                    + self.next_question()
-                )
-        if u.object is not None and not u.object.candidates:
-            return f"I don't see {u.object.text} here; I see {self._what_is_here()}. Which one should I pick?"
-        return f"I don't see '{ref.text if ref else u.text}' here. " + self.next_question()
+        return ungroundable(self.scene, u, self.next_question())
+
+
+def ungroundable(scene: Scene, u: Understanding, next_question: str) -> str:
+    """Why words that named something taught nothing (``studio parse`` says it too)."""
+    ref = u.object or u.destination
+    if ref is not None and ref.deictic:
+        return "Which one do you mean? Please point at it."
+    dest = u.destination
+    if dest is not None and dest.candidates and dest.candidates[0] != "person":
+        named = replies.describe(scene, dest.candidates[0])
+        options = ", ".join(replies.describe(scene, t.id) for t in scene.destinations)
+        return (
+            f"{named.capitalize()} isn't something I can put things in or on; I can use {options}."
+        )
+    if u.object is not None:
+        words = u.object.text.lower()
+        fixed = [t for t in scene.twins if not t.graspable and any(n in words for n in t.nouns)]
+        if fixed:
+            return f"I can't pick up {replies.describe(scene, fixed[0].id)}. " + next_question
+    if u.object is not None and not u.object.candidates:
+        return f"I don't see {u.object.text} here; I see {_what_is_here(scene)}. Which one should I pick?"
+    return f"I don't see '{ref.text if ref else u.text}' here. " + next_question
+
+
+def _what_is_here(scene: Scene) -> str:
+    kinds = _counted(scene)
+    head = kinds[:8] if len(kinds) <= 8 else kinds[:7]
+    listed = ", ".join(head[:-1]) + " and " + head[-1] if len(head) > 1 else "".join(head)
+    return listed + (" and more" if len(kinds) > 8 else "")
 
 
 def _twin(value: Any) -> str:
