@@ -78,10 +78,14 @@ class SessionDocuments:
     def model_state_json(self) -> dict[str, Any]:
         s = self.teaching.state
         need = model.required(s)
+        awaiting = [p for p in model.CONFIRMED & s.memory.keys() if p not in s.confirmed]
+        awaiting.sort(key=model.ORDER.index)
         return {
             "arm": s.arm.value,
             "gripper": s.gripper.value,
-            "memory": [p.value for p in model.ORDER if p in s.memory],
+            # S_m as the panel shows it: an O or D counts once confirmed (or guided)
+            "memory": [p.value for p in model.ORDER if p in s.memory and p not in awaiting],
+            "awaiting": [p.value for p in awaiting],
             "phase": s.phase.value,
             "bad": s.bad,
             "required": None if need is None else need.value,

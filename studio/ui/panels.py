@@ -56,7 +56,10 @@ def panel_model(session: Session) -> PanelModel:
         confirm_visible=state == "Confirm",
         confirm=confirm_markdown(session.prompt, session.choices, session.scene),
         task=task_markdown(
-            session.docs.values_json(), session.docs.provenance_json(), session.docs.params_json()
+            session.docs.values_json(),
+            session.docs.provenance_json(),
+            session.docs.params_json(),
+            session.docs.model_state_json()["awaiting"],
         )
         + program_markdown(session.docs.program_lines()),
         model=model_markdown(session.docs.model_state_json(), state),
@@ -66,7 +69,9 @@ def panel_model(session: Session) -> PanelModel:
 
 
 def status_markdown(state: str, prompt: str, outcome: dict | None) -> str:
-    line = f"**{state}** · {prompt}"
+    """The dialogue state and the robot's prompt, the state said once ("Done · the red cube
+    is in the box.", not "Done · Done: ...")."""
+    line = f"**{state}** · {prompt.removeprefix(f'{state}: ')}"
     if outcome and state in ("Done", "Request"):
         line += f"\n\nLast run: *{outcome.get('status', '?')}* {outcome.get('message', '')}"
     return line
@@ -102,16 +107,23 @@ def program_markdown(lines: list[str]) -> str:
 
 
 def task_markdown(
-    values: dict[str, Any], provenance: dict[str, Any], taught: dict[str, Any] | None = None
+    values: dict[str, Any],
+    provenance: dict[str, Any],
+    taught: dict[str, Any] | None = None,
+    awaiting: list[str] | tuple[str, ...] = (),
 ) -> str:
     """The seven parameters of the paper: the value the task would use, and who taught it
-    (``default`` for a value derived from the object's descriptor, nobody having taught it)."""
+    (``default`` for a value derived from the object's descriptor, nobody having taught it).
+    An Object or Destination said but not yet confirmed (``awaiting``) is not taught yet: it
+    reads "to confirm", not the modality and time of the input it rode along with."""
     taught = values if taught is None else taught
     rows = ["| | parameter | value | taught by |", "|---|---|---|---|"]
     for name, symbol in PARAM_ROWS:
         value = values.get(name)
         modality = (provenance.get(name) or {}).get("modality", "")
-        if value is not None and not modality:
+        if name in awaiting:
+            modality = "to confirm"
+        elif value is not None and not modality:
             modality = "default" if taught.get(name) is None or name not in provenance else ""
         rows.append(f"| {symbol} | {name} | {_short(value)} | {modality or '—'} |")
     return "\n".join(rows)
@@ -119,10 +131,11 @@ def task_markdown(
 
 def model_markdown(model_state: dict[str, Any], dialogue_state: str) -> str:
     memory = ", ".join(model_state.get("memory") or []) or "∅"
+    awaiting = ", ".join(model_state.get("awaiting") or [])
     return (
         f"S_a (arm): **{model_state.get('arm', '?')}** · "
         f"S_g (gripper): **{model_state.get('gripper', '?')}**  \n"
-        f"S_m (memory): {memory}  \n"
+        f"S_m (memory): {memory}{f' · to confirm: {awaiting}' if awaiting else ''}  \n"
         f"Dialogue: **{dialogue_state}** · phase {model_state.get('phase', '?')}"
     )
 
