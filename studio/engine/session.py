@@ -223,6 +223,17 @@ class Session:
         )
         self.log.say(let_go + "Let's start over. " + replies.request("object"))
 
+    @_robot_guard
+    def reset_scene(self) -> None:
+        """Put the twins (and the arm) back as the scene file has them; the task stays taught
+        (``reset``, "start over", is the one that forgets it). A running task is stopped."""
+        self.executor.stop(None)
+        self.cell.world.reset()
+        self.log.say(
+            f"The {self.scene.name} scene is back as its file has it. "
+            + self.teaching.next_question()
+        )
+
     def apply(self, ev: Event) -> str | None:
         """One script (or recording) event: the same call the browser's input makes.
 
@@ -254,6 +265,7 @@ class Session:
                 "run": self.run_task,
                 "stop": self.stop,
                 "reset": self.reset,
+                "reset_scene": self.reset_scene,
                 "preview": self.show_plan,
             }[v]()
         return None

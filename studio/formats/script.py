@@ -25,7 +25,7 @@ EVENT_KEYS = (
 NOTE_KEYS = ("recording", "observed", "robot", "executed", "outcome")
 #: Keys an event line may carry besides its event: its time and, on a point, what the ray hit.
 ANNOTATION_KEYS = ("t", "hit")
-PRESS_BUTTONS = ("run", "stop", "reset", "preview")
+PRESS_BUTTONS = ("run", "stop", "reset", "reset_scene", "preview")
 TEACH_POSE_LABELS = ("pregrasp", "grasp", "postgrasp", "destination")
 LABEL_KEYS = ("participant", "condition")
 MAX_T = 3600.0 * 24

@@ -237,6 +237,7 @@ class StudioApp:
         p.preview.on_click(forward(lambda e: self.submit("press", "preview")))
         p.stop.on_click(forward(lambda e: self.submit("press", "stop")))
         p.reset.on_click(forward(lambda e: self.submit("press", "reset")))
+        p.reset_scene.on_click(forward(lambda e: self.submit("press", "reset_scene")))
         p.download_recording.on_click(forward(lambda e: self.download_recording(e.client)))
         p.labels_form.on_submit(forward(lambda e: self.submit_labels()))
         p.save_labels.on_click(forward(lambda e: self.submit_labels()))

@@ -236,7 +236,8 @@ class Panels:
                 "Import task", icon=viser.Icon.UPLOAD, mime_type="application/json"
             )
             self.files_status = gui.add_markdown("")
-            self.reset = gui.add_button("Reset", icon=viser.Icon.REFRESH)
+            self.reset = gui.add_button("Start over", icon=viser.Icon.REFRESH)
+            self.reset_scene = gui.add_button("Reset scene", icon=viser.Icon.RESTORE)
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide the teach-in panels (the joint-action mode has its own)."""
