@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING, Any
 import viser
 from viser.theme import TitlebarConfig
 
+from studio.ui import page_script
+
 if TYPE_CHECKING:
     from studio.engine.session import Session
     from studio.scene import Scene
@@ -183,6 +185,8 @@ class Panels:
         self._build_task(gui)
         self._build_study(gui)
         self._build_files(gui)
+        # keeps the newest prompt in view and closes viser's software-WebGL notice once
+        self.page_script = gui.add_html(page_script.FRAME)
         self._shown: dict[str, Any] = {}
 
     def _build_teach(self, gui: viser.GuiApi) -> None:

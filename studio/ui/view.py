@@ -25,6 +25,7 @@ from studio.geometry import color_rgba, open_box_parts, open_cylinder_parts, she
 from studio.pose import Pose, vec3
 from studio.robot import RobotState
 from studio.scene import Scene, Twin, resolve_mesh
+from studio.ui.pose_labels import label_positions
 from studio.ui.robot_pose import RobotPoser
 
 #: Moves smaller than this (metres / radians) are not sent to the browsers.
@@ -92,6 +93,7 @@ class CellView:
         self._highlighted: str | None = None
         self._ghosts: dict[str, viser.FrameHandle] = {}
         self._ghosts_shown: dict[str, Pose] = {}
+        self._labels: dict[str, viser.LabelHandle] = {}
 
     # ----- building ---------------------------------------------------------
     def _setup_stage(self) -> None:
@@ -143,7 +145,12 @@ class CellView:
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide the whole cell (another studio mode draws its own)."""
-        for node in (*self._twin_nodes.values(), self._robot_frame, *self._ghosts.values()):
+        for node in (
+            *self._twin_nodes.values(),
+            self._robot_frame,
+            *self._ghosts.values(),
+            *self._labels.values(),
+        ):
             node.visible = visible
         if self._highlight is not None:
             self._highlight.visible = visible
@@ -200,12 +207,33 @@ class CellView:
             if label not in poses:
                 self._ghosts.pop(label).remove()
                 self._ghosts_shown.pop(label, None)
+                self._labels.pop(label).remove()
+        moved = False
         for label, pose in poses.items():
             if label not in self._ghosts:
                 self._ghosts[label] = self._add_ghost(label, pose)
+                moved = True
             elif _moved(self._ghosts_shown.get(label), pose):
                 self._ghosts[label].position, self._ghosts[label].wxyz = pose.position, pose.wxyz
+                moved = True
             self._ghosts_shown[label] = pose
+        if moved:
+            self._place_labels(poses)
+
+    def _place_labels(self, poses: Mapping[str, Pose]) -> None:
+        """The labels in a column where ghosts stand together (studio.ui.pose_labels)."""
+        for label, xyz in label_positions(poses).items():
+            if label in self._labels:
+                self._labels[label].position = xyz
+            else:
+                self._labels[label] = self.server.scene.add_label(
+                    f"/taught_labels/{label}", label, position=xyz, font_screen_scale=0.7
+                )
+
+    @property
+    def label_positions(self) -> dict[str, tuple[float, float, float]]:
+        """Where each taught pose's label stands (world frame), as last sent."""
+        return {k: tuple(h.position) for k, h in self._labels.items()}
 
     @property
     def ghost_labels(self) -> list[str]:
@@ -232,7 +260,6 @@ class CellView:
                 position=(0, side * 0.05, -0.03),
                 **ghost,
             )
-        api.add_label(f"{root}/label", label, position=(0, 0, -0.1), font_screen_scale=0.7)
         return frame
 
 
