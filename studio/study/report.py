@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import html
 import io
+import textwrap
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -129,7 +130,7 @@ def distribution_figure(sessions: Sequence[SessionMetrics]) -> Figure:
         for j, values in enumerate(data, start=1):
             xs = [j + 0.08 * ((k % 5) - 2) for k in range(len(values))]
             ax.scatter(xs, values, s=10, alpha=0.6, color="#d63c64", zorder=3)
-        ax.set_xticks(range(1, len(groups) + 1), list(groups), rotation=20)
+        _name_ticks(ax, range(1, len(groups) + 1), list(groups))
         ax.set_title(label, fontsize=10)
     fig.tight_layout()
     return fig
@@ -143,13 +144,31 @@ def modality_figure(by_condition: Sequence[GroupSummary]) -> Figure:
     bottom = [0.0] * len(names)
     for m in MODALITIES:
         values = [g.means[m] or 0.0 for g in by_condition]
-        ax.bar(names, values, bottom=bottom, label=m, color=MODALITY_COLOURS[m])
+        ax.bar(range(len(names)), values, bottom=bottom, label=m, color=MODALITY_COLOURS[m])
         bottom = [b + v for b, v in zip(bottom, values, strict=True)]
+    _name_ticks(ax, range(len(names)), names)
     ax.set_ylabel("inputs per session (mean)")
     ax.set_title("Inputs per modality", fontsize=10)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.tight_layout()
     return fig
+
+
+#: characters per line of a group's name under its box or bar
+TICK_WRAP = 12
+
+
+def _name_ticks(ax: Any, positions: Iterable[float], names: Sequence[str]) -> None:
+    """Group names under the x axis, wrapped onto short lines so that neighbours never overlap
+    (rotated, long condition names ran into each other); many groups are slanted as well."""
+    slant = len(names) > 3
+    ax.set_xticks(
+        list(positions),
+        [textwrap.fill(n, TICK_WRAP) for n in names],
+        fontsize=7,
+        rotation=40 if slant else 0,
+        ha="right" if slant else "center",
+    )
 
 
 def timeline_figure(sessions: Sequence[SessionMetrics]) -> Figure:
