@@ -127,9 +127,10 @@ def wait_until(predicate: Callable[[], Any], timeout: float = 20.0, what: str = 
 
 
 def open_studio(
-    context: Any, studio: RunningStudio, known: int = 0
+    context: Any, studio: RunningStudio, known: int = 0, dismiss: bool = True
 ) -> tuple[Any, viser.ClientHandle]:
-    """Open the page; return it and the server's handle of its client once its camera arrived."""
+    """Open the page; return it and the server's handle of its client once its camera arrived.
+    ``dismiss=False`` leaves viser's software-WebGL notice to the page's own script."""
     page = (
         context.pages[0]
         if context.pages and context.pages[0].url == "about:blank"
@@ -140,7 +141,8 @@ def open_studio(
     wait_until(lambda: _has_camera(client), 60, "the page's camera")
     page.locator("canvas").first.wait_for(timeout=60_000)
     page.get_by_role("button", name="Send").wait_for(timeout=60_000)
-    dismiss_software_webgl_notice(page)
+    if dismiss:
+        dismiss_software_webgl_notice(page)
     return page, client
 
 
