@@ -50,3 +50,36 @@ def test_the_first_pick_announces_the_compile_once(tmp_path):
     assert json.loads(first.stdout)["status"] == "success"
     second = pick(tmp_path / "numba")
     assert second.returncode == 0 and NOTICE not in second.stderr, second.stderr
+
+
+@pytest.mark.slow
+def test_serve_prints_its_url_while_the_kernels_compile(tmp_path):
+    """``studio serve`` warms the kernels in a thread: the URL comes first, the notice ends later."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"), "TEACHIN_CACHE": str(tmp_path)}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "studio.cli", "serve", "--port", "0", "--no-record"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    )  # fmt: skip
+    try:
+        line = ""
+        while "Teach-in Studio" not in line:
+            line = proc.stdout.readline()
+            assert line, proc.stderr.read()
+        assert cold_kernels_in(env)  # the URL is out, and the cache is still being filled
+        err = ""
+        while "ready in" not in err:
+            chunk = proc.stderr.read(1)
+            assert chunk, err
+            err += chunk
+        assert NOTICE in err
+    finally:
+        proc.terminate()
+        proc.wait(30)
+
+
+def cold_kernels_in(env: dict[str, str]) -> bool:
+    """Whether a process with this environment finds some kernel's cache cold."""
+    code = "from studio.motion.kernels import cold_kernels; print(bool(cold_kernels()))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    return out.stdout.strip() == "True"
