@@ -35,6 +35,7 @@ FAST_MODULES = frozenset(
         "test_scene", "test_scripted_sessions", "test_session", "test_statechart",
         "test_step_clock", "test_storage", "test_task_machine", "test_task_model",
         "test_taskfile", "test_timing", "test_collision_check", "test_urscript_attacks",
+        "test_parse_reply", "test_reset_scene", "test_pose_labels", "test_export_force",
     }
 )  # fmt: skip
 #: Marks of the tiers that need a heavy part: none of them is fast.

@@ -117,6 +117,9 @@ def run(args: argparse.Namespace) -> int:
         handover_timeout=args.handover_timeout,
         gripper_mass=args.gripper_mass,
     )
+    from studio.motion.kernels import prepare
+
+    prepare()
     try:
         from studio.kinematic import kinematic_cell
 

@@ -21,6 +21,7 @@ from viser.theme import TitlebarConfig
 
 from studio.formats.recording import MAX_LABEL
 from studio.markup import text as shown
+from studio.ui import page_script
 
 if TYPE_CHECKING:
     from studio.engine.session import Session
@@ -59,7 +60,10 @@ def panel_model(session: Session) -> PanelModel:
         confirm_visible=state == "Confirm",
         confirm=confirm_markdown(session.prompt, session.choices, session.scene),
         task=task_markdown(
-            session.docs.values_json(), session.docs.provenance_json(), session.docs.params_json()
+            session.docs.values_json(),
+            session.docs.provenance_json(),
+            session.docs.params_json(),
+            session.docs.model_state_json()["awaiting"],
         )
         + program_markdown(session.docs.program_lines()),
         model=model_markdown(session.docs.model_state_json(), state),
@@ -69,7 +73,9 @@ def panel_model(session: Session) -> PanelModel:
 
 
 def status_markdown(state: str, prompt: str, outcome: dict | None) -> str:
-    line = f"**{shown(state)}** · {shown(prompt)}"
+    """The dialogue state and the robot's prompt, the state said once ("Done · the red cube
+    is in the box.", not "Done · Done: ...")."""
+    line = f"**{shown(state)}** · {shown(prompt.removeprefix(f'{state}: '))}"
     if outcome and state in ("Done", "Request"):
         status, message = shown(outcome.get("status", "?")), shown(outcome.get("message", ""))
         line += f"\n\nLast run: *{status}* {message}"
@@ -106,16 +112,23 @@ def program_markdown(lines: list[str]) -> str:
 
 
 def task_markdown(
-    values: dict[str, Any], provenance: dict[str, Any], taught: dict[str, Any] | None = None
+    values: dict[str, Any],
+    provenance: dict[str, Any],
+    taught: dict[str, Any] | None = None,
+    awaiting: list[str] | tuple[str, ...] = (),
 ) -> str:
     """The seven parameters of the paper: the value the task would use, and who taught it
-    (``default`` for a value derived from the object's descriptor, nobody having taught it)."""
+    (``default`` for a value derived from the object's descriptor, nobody having taught it).
+    An Object or Destination said but not yet confirmed (``awaiting``) is not taught yet: it
+    reads "to confirm", not the modality and time of the input it rode along with."""
     taught = values if taught is None else taught
     rows = ["| | parameter | value | taught by |", "|---|---|---|---|"]
     for name, symbol in PARAM_ROWS:
         value = values.get(name)
         modality = (provenance.get(name) or {}).get("modality", "")
-        if value is not None and not modality:
+        if name in awaiting:
+            modality = "to confirm"
+        elif value is not None and not modality:
             modality = "default" if taught.get(name) is None or name not in provenance else ""
         rows.append(f"| {symbol} | {name} | {_short(value)} | {modality or '—'} |")
     return "\n".join(rows)
@@ -123,10 +136,11 @@ def task_markdown(
 
 def model_markdown(model_state: dict[str, Any], dialogue_state: str) -> str:
     memory = shown(", ".join(str(m) for m in model_state.get("memory") or [])) or "∅"
+    awaiting = shown(", ".join(str(m) for m in model_state.get("awaiting") or []))
     return (
         f"S_a (arm): **{shown(model_state.get('arm', '?'))}** · "
         f"S_g (gripper): **{shown(model_state.get('gripper', '?'))}**  \n"
-        f"S_m (memory): {memory}  \n"
+        f"S_m (memory): {memory}{f' · to confirm: {awaiting}' if awaiting else ''}  \n"
         f"Dialogue: **{shown(dialogue_state)}** · phase {shown(model_state.get('phase', '?'))}"
     )
 
@@ -170,6 +184,8 @@ class Panels:
         self._build_task(gui)
         self._build_study(gui)
         self._build_files(gui)
+        # keeps the newest prompt in view and closes viser's software-WebGL notice once
+        self.page_script = gui.add_html(page_script.FRAME)
         self._shown: dict[str, Any] = {}
 
     def _build_teach(self, gui: viser.GuiApi) -> None:
@@ -223,7 +239,8 @@ class Panels:
                 "Import task", icon=viser.Icon.UPLOAD, mime_type="application/json"
             )
             self.files_status = gui.add_markdown("")
-            self.reset = gui.add_button("Reset", icon=viser.Icon.REFRESH)
+            self.reset = gui.add_button("Start over", icon=viser.Icon.REFRESH)
+            self.reset_scene = gui.add_button("Reset scene", icon=viser.Icon.RESTORE)
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide the teach-in panels (the joint-action mode has its own)."""

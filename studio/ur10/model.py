@@ -68,7 +68,12 @@ def _installed_locations() -> list[Path]:
 
 @lru_cache(maxsize=1)
 def example_robot_data_root() -> Path:
-    """The folder that ``package://example-robot-data/`` stands for."""
+    """The folder that ``package://example-robot-data/`` stands for.
+
+    example-robot-data installs under ``cmeel.prefix/`` beside site-packages; the folder is
+    found from the distribution's own record first, then the install paths. ``cmeel`` itself is a build backend and is not
+    imported: its import makes a ``TemporaryDirectory`` it never cleans up, which printed
+    a ResourceWarning at every ``studio serve``."""
     import site
     import sys
     import sysconfig
