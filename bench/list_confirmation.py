@@ -34,7 +34,7 @@ def confirm_cost(cubes: int) -> float:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # cubes out of reach: only the dialogue is timed
         scene = scene_from_dict(crowded(cubes))
-    session = Session(scene, kinematic_cell(scene))
+    session = Session(scene, kinematic_cell(scene), ghost_cell=kinematic_cell)
     try:
         session.say("put all the cubes in the box")
         t0 = time.process_time()

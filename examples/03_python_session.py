@@ -19,7 +19,7 @@ def settle(session: Session) -> None:
 
 
 scene = load_scene("workbench")
-session = Session(scene, kinematic_cell(scene))
+session = Session(scene, kinematic_cell(scene), ghost_cell=kinematic_cell)
 session.say("robot, could you pick this and place it inside the box")
 session.point("red_cube")  # pointing at a twin, within the fusion window
 settle(session)  # the arm approaches what it thinks was meant, and asks

@@ -4,7 +4,7 @@ The fast tier (``python -m pytest -m fast -n 2``) is every test of the modules i
 :data:`FAST_MODULES` that needs no physics, browser, broker, wheel, fuzzing or speech:
 the engine, the dialogue, the task model, the formats and the seam on the kinematic arm.
 A test is ``physics`` when it uses the ``sim_robot`` fixture, is parametrised with the
-``sim`` back end, or says so with its own mark; ``tests/house/test_static.py`` checks that the
+``sim`` back end (or ``sim_cell``), or says so with its own mark; ``tests/house/test_static.py`` checks that the
 tier stays at least :data:`FAST_TIER_MINIMUM` tests.
 """
 
@@ -46,7 +46,8 @@ FAST_TIER_MINIMUM = 300
 def _uses_physics(item: pytest.Item) -> bool:
     params = getattr(getattr(item, "callspec", None), "params", {})
     fixtures = getattr(item, "fixturenames", ())
-    return "sim_robot" in fixtures or "sim" in fixtures or params.get("backend") == "sim"
+    sim_param = any(v == "sim" or getattr(v, "__name__", "") == "sim_cell" for v in params.values())
+    return "sim_robot" in fixtures or "sim" in fixtures or sim_param
 
 
 @pytest.hookimpl(tryfirst=True)

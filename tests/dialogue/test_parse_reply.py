@@ -33,7 +33,7 @@ def parsed(text: str, scene: str, capsys: pytest.CaptureFixture[str]) -> dict:
 
 def session_says(scene_name: str, text: str) -> str:
     scene = load_scene(scene_name)
-    session = Session(scene, kinematic_cell(scene))
+    session = Session(scene, kinematic_cell(scene), ghost_cell=kinematic_cell)
     session.say(text)
     session.advance(0.2)
     return " ".join(t.text for t in session.transcript if t.who == "robot")

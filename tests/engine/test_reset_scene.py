@@ -24,7 +24,7 @@ TEACH = [
 
 def done_session(make_cell) -> Session:
     scene = load_scene("workbench")
-    session = Session(scene, make_cell(scene))
+    session = Session(scene, make_cell(scene), ghost_cell=kinematic_cell)
     play(session, parse_script("\n".join(map(json.dumps, TEACH))))
     assert session.dialogue_state == "Done"
     return session

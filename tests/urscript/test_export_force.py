@@ -18,6 +18,7 @@ import pytest
 from studio import __version__
 from studio.cli.export import force_notes
 from studio.formats.taskfile import task_from_json
+from studio.kinematic import kinematic_cell
 from studio.scene import load_scene
 from studio.urscript.emit import ExportOptions, robotiq_newtons
 from studio.urscript.export import export_urscript
@@ -32,7 +33,13 @@ def force_line(newtons: float) -> str:
         "provenance": {"modality": "typed", "session_s": 1.0, "time": None},
     }
     text = export_urscript(
-        task_from_json(doc), load_scene(), ExportOptions(), "t.json", __version__, "2026-01-01"
+        task_from_json(doc),
+        load_scene(),
+        ExportOptions(),
+        "t.json",
+        __version__,
+        "2026-01-01",
+        ideal_cell=kinematic_cell,
     )
     (line,) = [ln.strip() for ln in text.splitlines() if ln.strip().startswith("rq_set_force(")]
     return line
