@@ -1,0 +1,132 @@
+"""pocketsphinx, decoding against the loaded scene's language model.
+
+The only module that imports pocketsphinx, and only when a recogniser is made, so
+``studio parse`` without ``--audio`` (and the whole typed studio) never loads it.
+One :class:`Recogniser` per scene: its model and dictionary are written to a
+private temporary folder when it is built (about a second), and decoding an
+utterance then takes a fraction of its length.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import threading
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from studio.scene import Scene
+from studio.speech.audio import RATE
+from studio.speech.grammar import SceneGrammar, scene_grammar
+from studio.speech.heard import Heard, Word
+from studio.speech.pronounce import dictionary, model_dir
+
+#: pocketsphinx frames are 10 ms.
+FRAME = 0.01
+NBEST = 5
+#: Silence put before and after the audio (seconds); word times are given without it.
+PAD = 0.3
+
+
+class Recogniser:
+    """Speech to :class:`Heard`, in one scene's language."""
+
+    def __init__(self, scene: Scene, pronunciations: Mapping[str, str] | None = None) -> None:
+        self.scene = scene
+        self.grammar: SceneGrammar = scene_grammar(scene)
+        self._lock = threading.Lock()
+        self._folder = tempfile.TemporaryDirectory(prefix="studio-speech-")
+        folder = Path(self._folder.name)
+        (folder / "scene.arpa").write_text(self.grammar.arpa(), encoding="utf-8")
+        (folder / "scene.dict").write_text(
+            dictionary(self.grammar.words, pronunciations), encoding="utf-8"
+        )
+        self._decoder = _decoder(folder)
+
+    def hear(self, samples: np.ndarray) -> Heard:
+        """16 kHz mono int16 samples as what was heard (an empty reading if nothing was)."""
+        duration = len(samples) / RATE
+        with self._lock:
+            d = self._decoder
+            d.start_utt()
+            d.process_raw(_padded(samples).tobytes(), False, True)
+            d.end_utt()
+            hyp = d.hyp()
+            if hyp is None or not hyp.hypstr.strip():
+                return Heard((), 0.0, duration)
+            d.get_lattice()  # computes the word posteriors that seg() then reports
+            logmath = d.get_logmath()
+            words = tuple(_words(d.seg(), logmath))
+            nbest = _nbest(d, logmath)
+            fit = _fit(d, hyp.score, samples)
+        confidence = min((w.confidence for w in words), default=0.0)
+        return Heard(words, confidence, duration, nbest, fit=fit)
+
+
+def _fit(d: Any, score: int, samples: np.ndarray) -> float:
+    """How much worse the grammar's reading scores than free phones, per frame (0 = as well)."""
+    d.activate_search("phones")
+    try:
+        d.start_utt()
+        d.process_raw(_padded(samples).tobytes(), False, True)
+        d.end_utt()
+        free = d.hyp()
+        frames = max(1, d.n_frames())
+    finally:
+        d.activate_search("_default")
+    return 0.0 if free is None else (free.score - score) / frames
+
+
+def _padded(samples: np.ndarray) -> np.ndarray:
+    """The samples between two short silences: a word that starts at sample 0 is otherwise lost
+    (the decoder's noise floor and cepstral mean need a moment of background first)."""
+    pad = np.zeros(int(PAD * RATE), dtype=np.int16)
+    return np.concatenate([pad, np.asarray(samples, dtype=np.int16), pad])
+
+
+def _decoder(folder: Path) -> Any:
+    from pocketsphinx import Config, Decoder  # only here: a typed studio never loads it
+
+    config = Config(
+        hmm=str(model_dir() / "en-us"),
+        lm=str(folder / "scene.arpa"),
+        dict=str(folder / "scene.dict"),
+        loglevel="FATAL",
+    )
+    d = Decoder(config)
+    d.add_allphone_file("phones", str(model_dir() / "en-us-phone.lm.bin"))
+    return d
+
+
+def _words(segments: Any, logmath: Any) -> list[Word]:
+    out = []
+    for s in segments:
+        if s.word.startswith("<") or s.word.startswith("[") or s.word == "<sil>":
+            continue
+        text = s.word.split("(")[0]
+        conf = min(1.0, max(0.0, logmath.exp(s.prob)))
+        start, end = s.start_frame * FRAME - PAD, (s.end_frame + 1) * FRAME - PAD
+        out.append(Word(text, max(0.0, start), max(0.0, end), conf))
+    return out
+
+
+def _nbest(d: Any, logmath: Any) -> tuple[tuple[str, float], ...]:
+    """Distinct readings, best first, each with its share of the n-best's probability."""
+    seen: dict[str, float] = {}
+    try:
+        for i, nb in enumerate(d.nbest()):
+            if i >= NBEST * 3 or len(seen) >= NBEST:
+                break
+            text = " ".join(w for w in nb.hypstr.split() if not w.startswith("<"))
+            seen.setdefault(text, float(nb.score))
+    except (RuntimeError, ValueError):
+        return ()
+    if not seen:
+        return ()
+    top = max(seen.values())
+    weights = {t: math.exp(max(-50.0, (s - top) / 5000.0)) for t, s in seen.items()}
+    total = sum(weights.values())
+    return tuple((t, w / total) for t, w in weights.items())
