@@ -46,6 +46,8 @@ from studio.pose import Pose
 from studio.preview import Preview
 from studio.robot import Cell, RobotState, RobotUnavailable
 from studio.scene import Scene
+from studio.speech.heard import Heard
+from studio.speech.listening import Listening, pointing_times
 from studio.task import model
 from studio.task.autosave import Autosaved, read_autosave, usable_memory, write_autosave
 from studio.task.model import Param
@@ -85,6 +87,7 @@ class Session:
         self.log = Transcript(lambda: self.clock, replies.request("object"))
         self.where = WorldQueries(scene, cell.world)
         self.fusion = Fusion(window)
+        self.listening = Listening()
         self.builder = ParameterBuilder(scene, self.language, self.where)
         self.teaching = Teaching(
             scene, self.log, self.where, lambda p, v: self.executor.hover(p, v), lambda: self.clock
@@ -113,18 +116,67 @@ class Session:
         """An utterance (typed or spoken). Never raises; nonsense gets a polite reply."""
         text = _clean_text(text)
         self.log.log("user", text if text else "(nothing)")
+        mod = Modality.SPEECH if modality == "speech" else Modality.TYPED
+        if self.listening.pending is not None:
+            intent = self.language.understand_moves(text, self.where.positions())[0].intent
+            if intent in ("confirm", "reject"):
+                return self._heard_answered(intent == "confirm")
+            self.listening.take()
+        self._understand(text, mod, None)
+
+    @_robot_guard
+    def hear(self, heard: Heard) -> None:
+        """A spoken utterance as recognised, its audio ending now. Acted on only when heard
+        clearly; its pointing words are fused with the gestures made as each was said."""
+        self.log.log("user", heard.text or "(nothing heard)", heard.to_json())
+        if self.listening.pending is not None and heard.text:
+            intent = self.language.understand_moves(heard.text, self.where.positions())[0].intent
+            if intent in ("confirm", "reject") and heard.confidence >= self.listening.confident:
+                return self._heard_answered(intent == "confirm")
+        u = self.language.understand_moves(heard.text, self.where.positions())[0]
+        reply = self.listening.judge(heard, u, self.clock)
+        if reply is not None:
+            self.log.say(reply)
+            self.log.changed()
+            return
+        self._understand(heard.text, Modality.SPEECH, heard)
+
+    def _heard_answered(self, yes: bool) -> None:
+        """Yes or no to "Did you say ...?": the reading acted on, or asked for again."""
+        heard = self.listening.take()
+        if not yes or heard is None:
+            self.log.say("Sorry. Please say it again.")
+            self.log.changed()
+            return
+        self._understand(heard.text, Modality.SPEECH, heard, end=self.listening.heard_at)
+
+    def _understand(
+        self, text: str, mod: Modality, heard: Heard | None, end: float | None = None
+    ) -> None:
         moves = self.language.understand_moves(text, self.where.positions())
         u = self.intents.resolve_anaphora(moves[0])
-        mod = Modality.SPEECH if modality == "speech" else Modality.TYPED
         if self.program.listed is not None and u.intent in ("confirm", "reject"):
             return self._list_answered(u.intent == "confirm", mod)
         if self.program.queue(u, moves[1:]):
             return self.log.changed()  # "all the cubes": the list is confirmed first
-        if needs_pointing(u) and not self.fusion.gesture_near(self.clock, consume=False):
+        now = self.clock if end is None else end
+        times = [self.clock] if heard is None else pointing_times(u, heard, now)
+        near = [self.fusion.gesture_near(t, consume=False) for t in times]
+        if needs_pointing(u) and not any(near):
             self.fusion.hold(HeldUtterance(self.clock, u, mod))
             self.log.changed()
             return
-        self.intents.handle(u, mod, self.fusion.gesture_near(self.clock))
+        self.intents.handle(u, mod, self._fused(times))
+
+    def _fused(self, times: list[float]) -> Gesture | None:
+        """One gesture per pointing word, nearest when it was said; with two ("put this there"),
+        the second is the destination's."""
+        found = self.fusion.gestures_for(times)
+        first = next((g for g in found if g is not None), None)
+        second = found[1] if len(found) > 1 and found[0] is not None else None
+        if first is None or second is None:
+            return first
+        return Gesture(first.t, first.result, then=second)
 
     @_robot_guard
     def point(self, target: Any) -> None:
@@ -150,6 +202,8 @@ class Session:
     def confirm(self, yes: bool) -> None:
         """A yes/no from a button."""
         self.log.log("user", "Yes" if yes else "No")
+        if self.listening.pending is not None:
+            return self._heard_answered(bool(yes))
         if self.program.listed is not None:
             return self._list_answered(bool(yes), Modality.CONFIRMATION)
         self.teaching.answer(bool(yes), Modality.CONFIRMATION)
@@ -212,6 +266,7 @@ class Session:
         self.teaching.start_over()
         self.program.forget()
         self.fusion.clear()
+        self.listening.take()
         self.executor.outcome = None
         self.teaching.after_drop = False
         held = self.executor.release_and_go_home()

@@ -31,6 +31,8 @@ class Gesture:
 
     t: float
     result: PointingResult
+    #: with two pointing words ("put this there"): the gesture made on the second, the destination
+    then: Gesture | None = None
 
 
 @dataclass(frozen=True)
@@ -68,6 +70,11 @@ class Fusion:
         if consume:
             self._gestures.remove(g)
         return g
+
+    def gestures_for(self, times: list[float]) -> list[Gesture | None]:
+        """For each pointing word's time, in order, the gesture nearest it inside the window;
+        each gesture fuses with one word only."""
+        return [self.gesture_near(t) for t in times]
 
     def hold(self, utterance: HeldUtterance) -> None:
         self._held.append(utterance)

@@ -75,7 +75,9 @@ class ParameterBuilder:
         pointed = list(gesture.result.candidates) if gesture else []
         out.replies.extend(f"I don't know '{w}'." for w in _set_aside(u))
         self._object(u, pointed, modality, out)
-        dest = self._destination(u.destination, gesture, pointed, state, out)
+        on_dest = gesture.then if gesture is not None and gesture.then is not None else gesture
+        dest_pointed = list(on_dest.result.candidates) if on_dest else []
+        dest = self._destination(u.destination, on_dest, dest_pointed, state, out)
         if dest is not None:
             deictic = u.destination is not None and u.destination.deictic
             out.add(Param.D, dest, Modality.POINTING if deictic else modality)

@@ -12,9 +12,14 @@ class Turn:
     t: float
     who: str
     text: str
+    #: a spoken turn: what the recogniser heard (words, timings, confidence)
+    spoken: dict[str, Any] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"t": round(self.t, 3), "who": self.who, "text": self.text}
+        out = {"t": round(self.t, 3), "who": self.who, "text": self.text}
+        if self.spoken is not None:
+            out["spoken"] = self.spoken
+        return out
 
 
 class Transcript:
@@ -32,8 +37,8 @@ class Transcript:
         self.log("robot", text)
         self.prompt = text
 
-    def log(self, who: str, text: str) -> None:
-        self.turns.append(Turn(self._clock(), who, text))
+    def log(self, who: str, text: str, spoken: dict[str, Any] | None = None) -> None:
+        self.turns.append(Turn(self._clock(), who, text, spoken))
         self.revision += 1
 
     def changed(self) -> None:

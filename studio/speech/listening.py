@@ -1,0 +1,57 @@
+"""Spoken turns: when a reading is acted on, asked back, or said back as not understood.
+
+Nothing moves on a guess. A reading the recogniser is unsure of is confirmed in
+words first ("Did you say 'pick up the red cube'?"), and one the dialogue cannot
+understand is said back as heard, so that the person knows what went wrong. The
+pointing words of a reading are placed in time here too: each is fused with the
+gesture made nearest the moment it was said (the paper's fusion, and how Oviatt's
+integration windows are defined), where typed words only have the moment they arrived.
+"""
+
+from __future__ import annotations
+
+from studio.dialogue.language import Understanding
+from studio.speech.heard import Heard
+
+#: A reading less sure than this (its least sure word's posterior) is asked back.
+CONFIDENT = 0.5
+
+
+class Listening:
+    """The reading waiting for a yes or a no, if one is."""
+
+    def __init__(self, confident: float = CONFIDENT) -> None:
+        self.confident = confident
+        self.pending: Heard | None = None
+        self.heard_at = 0.0  # when the pending reading's audio ended (session clock)
+
+    def judge(self, heard: Heard, u: Understanding, now: float) -> str | None:
+        """None when ``heard`` may be acted on; else what to say back (a doubtful one is kept)."""
+        self.pending, self.heard_at = None, now
+        if not heard.words:
+            return "I didn't catch that. Could you say it again?"
+        if heard.out_of_grammar or u.intent == "unknown":
+            return f"I didn't catch that; I heard '{heard.text}'. Could you say it again?"
+        if heard.confidence < self.confident:
+            self.pending = heard
+            return f"Did you say '{heard.text}'?"
+        return None
+
+    def take(self) -> Heard | None:
+        """The doubtful reading, now answered (taken off)."""
+        heard, self.pending = self.pending, None
+        return heard
+
+
+def pointing_times(u: Understanding, heard: Heard, end: float) -> list[float]:
+    """When each deictic reference of ``u`` was said, on the session clock (the audio ended at
+    ``end``): the object's pointing word first, then the destination's."""
+    start = end - heard.duration
+    said = [start + t for t in heard.deictic_times()]
+    obj = u.object is not None and u.object.deictic
+    dest = u.destination is not None and u.destination.deictic
+    if not said:
+        return [end]
+    if obj and dest and len(said) >= 2:
+        return [said[0], said[-1]]
+    return [said[0]] if obj or not dest else [said[-1]]
