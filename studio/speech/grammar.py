@@ -1,22 +1,23 @@
-"""The scene's spoken language: a JSGF grammar made from the lexicon and the loaded scene.
+"""The scene's spoken language: its words, sentences made from them, and a trigram model.
 
 pocketsphinx's acoustic model is weak on its own (its general English model heard
-"pick up the red cube" as "and you" on synthesised speech here) but accurate when
-the language is small, so what a person may say is a grammar: every command,
-confirmation and correction phrase of the dialogue's lexicon, and teaching moves
-(verb, object, destination, how) over the scene's names, colours, sizes and parts.
-An n-gram made from generated sentences was measured first and agreed with typed
-frames on 40 % of the corpus against the grammar's 90 %: free word order costs more
-than it gains. Speech outside the grammar is forced onto the nearest sentence in it,
-which is why the recogniser scores each reading against a phone loop
-(:mod:`studio.speech.recogniser`). Nothing here imports pocketsphinx.
+"pick up the red cube" as "and you" on speech synthesised here), so what it listens
+for is a language model of the words a person can use in this scene: sentences
+generated from the dialogue's lexicon (its verbs, prepositions, confirmations,
+commands) and the loaded scene's names, colours and parts, counted as a backoff
+trigram, with every scene and lexicon word also a unigram so that an order never
+generated can still be heard. Regenerated for each scene (:func:`scene_language`).
+
+Measured here, and rejected: a JSGF grammar of the same moves (pocketsphinx copies a
+rule into every place it is used: 300 000 arcs, slower than real time) and sentences
+sampled evenly from that grammar (16 % frame agreement, against 40 % for these).
+Nothing here imports pocketsphinx.
 """
 
 from __future__ import annotations
 
 import random
-import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from itertools import chain
 
@@ -24,129 +25,139 @@ from studio.dialogue import lexicon as lx
 from studio.dialogue.tokens import tokenize
 from studio.dialogue.vocabulary import plurals
 from studio.scene import Scene
-from studio.speech import ngram
+from studio.speech.ngram import arpa
 
-Phrase = tuple[str, ...]
-
-#: Fillers and leads a move may start with (the lexicon's, where they are words).
-LEADS = (
-    "please", "robot", "hey", "hey robot", "hello robot", "ok", "okay", "so", "now", "and", "then",
-    "and then", "well", "alright", "just", "could you", "can you", "would you", "will you",
-    "could you please", "can you please", "robot could you", "robot can you", "robot please",
-    "i want you to", "i would like you to", "now please", "ok now", "next",
-)  # fmt: skip
-TAILS = (
-    "please", "and go", "then go", "and then go", "and do it", "for me", "for me please", "now",
-    "thanks", "thank you", "go", "and run it",
-)  # fmt: skip
-DETERMINERS = ("the", "a", "this", "that", "my", "your", "an")
-HOW_TAILS = ("from above", "from the top", "from the side", "straight down", "from overhead")
-#: Sentences sampled from the grammar to count its trigram model from.
-SENTENCES = 30000
-NUMBER_WORDS = tuple(w for w in lx.NUMBER_WORDS if w.isalpha())
+#: Sentences generated per scene: enough for every name to meet every verb and preposition.
+SENTENCES = 6000
 
 
 @dataclass(frozen=True)
-class SceneGrammar:
-    """A JSGF grammar and its words for one scene (rebuilt for every scene)."""
+class SceneLanguage:
+    """The words of one scene's spoken language and the sentences its model is counted from."""
 
-    jsgf: str
     words: frozenset[str]
-    rules: dict[str, str]
+    sentences: tuple[tuple[str, ...], ...]
 
-    def sentences(self, n: int = SENTENCES) -> list[tuple[str, ...]]:
-        """``n`` sentences sampled from the grammar (seeded: the same scene, the same sample)."""
-        parsed = {name: ngram.parse(body) for name, body in self.rules.items()}
-        rng = random.Random(self.jsgf)
-        return [tuple(ngram.sample(parsed, "utterance", rng)) for _ in range(n)]
-
-    def arpa(self, n: int = SENTENCES) -> str:
-        return ngram.arpa(s for s in self.sentences(n) if s)
+    def arpa(self) -> str:
+        """The trigram model in ARPA text form (what pocketsphinx's ``lm`` option reads)."""
+        return arpa(self.sentences, self.words)
 
 
-def alt(items: Iterable[str | Phrase]) -> str:
-    """A JSGF alternation of phrases, each once, in a stable order."""
-    texts = sorted({" ".join(p) if isinstance(p, tuple) else p for p in items})
-    texts = [t for t in texts if t and all(w.isalpha() for w in t.split())]
-    return "(" + " | ".join(texts) + ")" if texts else "<VOID>"
+def _words(p: Iterable[tuple[str, ...]]) -> list[str]:
+    return [" ".join(x) for x in p]
 
 
-def _scene_rules(scene: Scene) -> dict[str, str]:
-    """The rules that come from the scene: its nouns, plurals, colours and parts."""
-    nouns: set[str] = set()
-    places: set[str] = set()
-    colours: set[str] = set(lx.COLOURS)
-    for twin in scene.twins:
-        colours.update(w for c in twin.colors for w in tokenize(c))
-        for noun in twin.nouns:
-            words = tokenize(noun)
-            if words:
-                nouns.update((" ".join(words), " ".join([*words[:-1], plurals(words[-1])[0]])))
-        for part in twin.parts:
-            places.update(" ".join(tokenize(n)) for n in part.nouns)
-    adjectives = colours | set(lx.SIZES) | set(lx.EXTREMES) | set(lx.ORDINALS) | set(lx.SHAPES)
-    return {
-        "noun": alt(nouns or {"cube"}),
-        "part": alt(places) if places else "<noun>",  # no parts: only nouns
-        "adj": alt(adjectives),
-    }
+def _lexicon_words() -> set[str]:
+    """Every single word of the lexicon's phrases and word lists."""
+    groups: list[Iterable[tuple[str, ...]]] = [
+        lx.FILLERS, lx.CONFIRM, lx.WEAK_CONFIRM, lx.REJECT, lx.DEST_PREPS, lx.SOURCE_PREPS,
+        lx.PLACE_DEIXIS, lx.PERSON_WORDS, lx.ROBOT_WORDS, lx.POSE_LEADS, lx.HELP_CUES,
+        lx.STATUS_CUES, *lx.COMMANDS.values(), *lx.APPROACHES.values(), *lx.POSE_LABELS.values(),
+        (p for p, _ in lx.RELATIONS), (p for p, _ in lx.POSITION_PHRASES),
+    ]  # fmt: skip
+    words = set(chain.from_iterable(chain.from_iterable(groups)))
+    words |= set(lx.NUMBER_WORDS) | lx.DETERMINERS | lx.OBJECT_PRONOUNS | lx.PARTICLES
+    words |= lx.PICK_VERBS | lx.PLACE_VERBS | lx.GIVE_VERBS | lx.DROP_VERBS | lx.RELEASE_VERBS
+    words |= lx.GENTLE | lx.FIRM | lx.CAREFUL | lx.COLOURS | lx.FUNCTION_WORDS | lx.NEGATIONS
+    words |= set(lx.LENGTH_UNITS) | lx.FORCE_UNITS | lx.FORCE_WORDS | lx.LIFT_WORDS
+    words |= set(lx.SIZES) | set(lx.SHAPES) | set(lx.EXTREMES) | set(lx.ORDINALS)
+    return {w for w in words if w.isalpha()}
 
 
-def _lexicon_rules() -> dict[str, str]:
-    """The scene-independent rules: verbs, prepositions, commands, yes and no."""
-    commands = list(chain.from_iterable(lx.COMMANDS.values()))
-    return {
-        "lead": alt(LEADS),
-        "tail": alt(TAILS),
-        "det": alt(DETERMINERS),
-        "pick": alt(lx.PICK_VERBS | lx.GIVE_VERBS),
-        "place": alt(lx.PLACE_VERBS | lx.DROP_VERBS | lx.RELEASE_VERBS | lx.PLACING_VERBS),
-        "prep": alt(lx.DEST_PREPS),
-        "source": alt(lx.SOURCE_PREPS),
-        "relation": alt(p for p, _ in lx.RELATIONS),
-        "deixis": alt(lx.PLACE_DEIXIS),
-        "person": alt(lx.PERSON_WORDS),
-        "command": alt([*commands, *lx.HELP_CUES, *lx.STATUS_CUES]),
-        "yes": alt([*lx.CONFIRM, *lx.WEAK_CONFIRM]),
-        "no": alt(lx.REJECT),
-        "gentle": alt(lx.GENTLE | lx.FIRM | lx.CAREFUL),
-        "number": alt(NUMBER_WORDS),
-        "unit": alt(w for w in chain(lx.LENGTH_UNITS, lx.FORCE_UNITS) if len(w) > 2),
-        "approach": alt([*chain.from_iterable(lx.APPROACHES.values()), *HOW_TAILS]),
-        "pose": alt(chain.from_iterable(lx.POSE_LABELS.values())),
-        "poselead": alt(lx.POSE_LEADS),
-        "quantity": alt(("both", "all the", "all", "the two", "two", "three", "both the", "all of the")),
-    }
+class _Phrases:
+    """The scene's noun phrases, by role, as text."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.objects: list[str] = []
+        self.places: list[str] = []
+        for twin in scene.twins:
+            colours = [w for c in twin.colors for w in tokenize(c)]
+            for noun in twin.nouns:
+                n = " ".join(tokenize(noun))
+                forms = [n, *(f"{c} {n}" for c in colours)]
+                (self.objects if twin.graspable else self.places).extend(forms)
+            owner = " ".join(tokenize(twin.name))
+            for part in twin.parts:
+                for noun in part.nouns:
+                    p = " ".join(tokenize(noun))
+                    self.places.extend((p, f"{p} of the {owner}"))
+        self.objects = self.objects or ["cube"]
+        self.places = self.places or ["table"]
+        heads = [tokenize(t.name) for t in scene.twins if t.graspable]
+        self.plurals = [" ".join([*w[:-1], plurals(w[-1])[0]]) for w in heads if w] or ["cubes"]
 
 
-#: The moves, over the rules above (JSGF bodies). pocketsphinx copies a rule into every place
-#: it is used, so each big rule (a noun phrase, a destination) is referred to only a few times:
-#: nested once more, the search graph had a million arcs and decoded slower than real time.
-MOVES = {
-    "np": "[<det>] [<adj>] (<noun> | <part> [of <det> <noun>] | one) [<relation> <det> [<adj>] <noun>]",
-    "thing": "<np> | this [one] | that [one] | it | them | these | those | <quantity> [<adj>] <noun>",
-    "it": "it | this | that | them | this one | that one",
-    "where": "(<prep> | <relation> | under) <np> | [<prep>] (<deixis> | <person>)",
-    "how": "<gentle> | with <number> <unit> | <approach> | <number> <unit> [up]",
-    "verb": "<pick> [up] | <place> [down] | <pick> me | lift",
-    "second": "(and | then) [<gentle>] (<place> [<it>] [down] <where> | <thing> <where>)",
-    "teach": "<verb> <thing> [up | down] [<source> <np>] [<where>] [<how>] [<second>] [<how>]"
-    " | <where> [<how>] | <thing> [goes | belongs] [<where>] | <how> | <pick> <it> up [<second>]",
-    "answer": "<yes> [<yes>] | <no> [<no>] | not <thing>",
-}
+def scene_language(scene: Scene, n: int = SENTENCES) -> SceneLanguage:
+    """The words and the generated sentences of ``scene`` (deterministic: seeded by its name)."""
+    rng = random.Random(scene.name)
+    ph = _Phrases(scene)
+    sentences = [tuple(s.split()) for s in _fixed_sentences()]
+    sentences += [tuple(_sentence(rng, ph).split()) for _ in range(n)]
+    words = _lexicon_words() | {w for s in sentences for w in s}
+    return SceneLanguage(frozenset(w for w in words if w.isalpha()), tuple(sentences))
 
 
-UTTERANCE = (
-    "[<lead>] (<answer> [<teach>] | <teach> | <command> | <lead>) [<tail>] | <poselead> <pose>"
-)
+def _fixed_sentences() -> Iterator[str]:
+    """Every command, confirmation and rejection phrase of the lexicon, said alone."""
+    for group in (lx.CONFIRM, lx.WEAK_CONFIRM, lx.REJECT, lx.HELP_CUES, lx.STATUS_CUES,
+                  *lx.COMMANDS.values()):  # fmt: skip
+        yield from _words(group)
+    for label in lx.POSE_LABELS.values():
+        for lead in _words(lx.POSE_LEADS[:4]):
+            yield from (f"{lead} {p}" for p in _words(label))
 
 
-def scene_grammar(scene: Scene) -> SceneGrammar:
-    """The grammar of what may be said in ``scene``, and every word it uses."""
-    rules = {**_lexicon_rules(), **_scene_rules(scene), **MOVES}
-    rules["utterance"] = UTTERANCE
-    lines = ["#JSGF V1.0;", "grammar scene;", f"public <utterance> = {UTTERANCE};"]
-    lines += [f"<{name}> = {body};" for name, body in rules.items() if name != "utterance"]
-    text = "\n".join(lines) + "\n"
-    words = {w for body in rules.values() for w in re.findall(r"[a-z]+", re.sub(r"<\w+>", " ", body))}
-    return SceneGrammar(text, frozenset(words), rules)
+def _pick(rng: random.Random, items: Iterable[str]) -> str:
+    seq = sorted(items) if isinstance(items, (set, frozenset)) else list(items)
+    return seq[rng.randrange(len(seq))]
+
+
+def _sentence(rng: random.Random, ph: _Phrases) -> str:
+    """One made-up command: a filler, a verb, an object, a destination, how."""
+    det = _pick(rng, ("the", "the", "the", "this", "that", "a"))
+    obj = _pick(rng, (f"{det} {_pick(rng, ph.objects)}", "this", "that", "this one", "it"))
+    dest = _destination(rng, ph)
+    lead = _pick(rng, ("", "", "", *_words(lx.FILLERS[:40])))
+    kind = rng.randrange(9)
+    if kind <= 2:
+        verb = _pick(rng, lx.PICK_VERBS)
+        up = _pick(rng, ("", "up")) if verb == "pick" else ""
+        body = f"{verb} {up} {obj}"
+        if rng.random() < 0.6:
+            body += f" and {_pick(rng, lx.PLACE_VERBS)} it {dest}"
+    elif kind <= 4:
+        body = f"{_pick(rng, lx.PLACE_VERBS)} {obj} {dest}"
+    elif kind == 5:
+        thing = _pick(rng, ph.objects)
+        body = _pick(rng, (f"{_pick(rng, ('put', 'place'))} it {dest}", dest, f"no {dest}",
+                           f"not that one the {thing}", f"no the {thing}", f"the {thing}"))  # fmt: skip
+    elif kind == 6:
+        body = f"{_pick(rng, lx.GIVE_VERBS)} me {obj}"
+    elif kind == 7:
+        body = _how(rng, obj)
+    else:
+        many = _pick(rng, ("both", "all the", "the two"))
+        body = f"{_pick(rng, ('put', 'place'))} {many} {_pick(rng, ph.plurals)} {dest}"
+    tail = _pick(rng, ("", "", "", "", "and go", "gently", "please", "then go", "carefully"))
+    return " ".join(f"{lead} {body} {tail}".split())
+
+
+def _destination(rng: random.Random, ph: _Phrases) -> str:
+    prep = _pick(rng, ("in", "into", "on", "onto", "inside", "in", "on", "to", "next to", "under"))
+    kind = rng.randrange(6)
+    if kind == 0:
+        return _pick(rng, ("there", "here", "over there", "in there", "to me", "in my hand"))
+    if kind == 1:
+        rel = _pick(rng, _words(p for p, _ in lx.RELATIONS))
+        return f"{rel} the {_pick(rng, ph.objects + ph.places)}"
+    return f"{prep} the {_pick(rng, ph.places)}"
+
+
+def _how(rng: random.Random, obj: str) -> str:
+    n = _pick(rng, [w for w in lx.NUMBER_WORDS if w.isalpha()][:25])
+    return _pick(rng, (
+        f"grip it with {n} newtons", f"hold {obj} {_pick(rng, lx.GENTLE | lx.FIRM)}",
+        f"lift it {n} centimeters", "drop it", "place it gently",
+        f"grab {obj} {_pick(rng, _words(lx.APPROACHES['above']))}",
+        f"pick {obj} from the side", f"squeeze it {_pick(rng, ('gently', 'hard', 'firmly'))}",
+    ))  # fmt: skip

@@ -37,10 +37,6 @@ class Heard:
     confidence: float  # of the whole reading, 0..1
     duration: float  # of the audio, seconds
     nbest: tuple[tuple[str, float], ...] = ()  # (text, confidence), best first
-    #: the reading fits the scene's language poorly: what was said is probably not in it
-    out_of_grammar: bool = False
-    #: acoustic score per frame the grammar's reading loses to free phones (higher: less in grammar)
-    fit: float = 0.0
 
     @property
     def text(self) -> str:
@@ -57,5 +53,4 @@ class Heard:
             "duration": round(self.duration, 3),
             "words": [w.to_json() for w in self.words],
             "nbest": [{"text": t, "conf": round(c, 3)} for t, c in self.nbest],
-            "out_of_grammar": self.out_of_grammar,
         }

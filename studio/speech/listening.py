@@ -30,7 +30,7 @@ class Listening:
         self.pending, self.heard_at = None, now
         if not heard.words:
             return "I didn't catch that. Could you say it again?"
-        if heard.out_of_grammar or u.intent == "unknown":
+        if u.intent == "unknown":
             return f"I didn't catch that; I heard '{heard.text}'. Could you say it again?"
         if heard.confidence < self.confident:
             self.pending = heard

@@ -1,87 +1,30 @@
-"""The scene grammar as a trigram language model: sentences sampled from it, then counted.
+"""A backoff trigram language model counted from sentences, written in ARPA text form.
 
-pocketsphinx turns a JSGF grammar into a finite-state graph by copying every rule into
-every place it is used; the scene grammar (hundreds of command phrases, every noun
-phrase) became 300 000 arcs and decoded far slower than real time. The same grammar,
-sampled into sentences and counted as a backoff trigram, decodes in a tenth of real
-time and keeps the grammar's word order where it matters (within a few words).
+No language-model toolkit is packaged for this (KenLM's ``lmplz`` is a C++ build), and
+the model is small: a few thousand sentences, absolute discounting, backoff weights
+that keep each history's probabilities summing to one.
 """
 
 from __future__ import annotations
 
 import math
-import random
-import re
 from collections import Counter
 from collections.abc import Iterable
 
-#: A parsed rule body: ("alt", [seqs]), ("seq", [items]), ("opt", node), ("ref", name), ("word", w)
-Node = tuple[str, object]
-DISCOUNT = 0.7
+DISCOUNT = 0.5
 ORDER = 3
-_TOKEN = re.compile(r"<\w+>|[()\[\]|]|[a-z]+")
 
 
-def parse(body: str) -> Node:
-    """A rule body in the JSGF subset :mod:`studio.speech.grammar` writes."""
-    tokens = _TOKEN.findall(body)
-    node, i = _alternatives(tokens, 0)
-    if i != len(tokens):
-        raise ValueError(f"unbalanced rule body near {tokens[i]!r}")
-    return node
-
-
-def _alternatives(tokens: list[str], i: int) -> tuple[Node, int]:
-    seqs: list[Node] = []
-    items: list[Node] = []
-    while i < len(tokens) and tokens[i] not in (")", "]"):
-        t = tokens[i]
-        if t == "|":
-            seqs.append(("seq", items))
-            items, i = [], i + 1
-        elif t in ("(", "["):
-            inner, i = _alternatives(tokens, i + 1)
-            items.append(inner if t == "(" else ("opt", inner))
-            i += 1  # the closing bracket
-        else:
-            items.append(("ref", t[1:-1]) if t.startswith("<") else ("word", t))
-            i += 1
-    seqs.append(("seq", items))
-    return ("alt", seqs), i
-
-
-def sample(rules: dict[str, Node], start: str, rng: random.Random, depth: int = 0) -> list[str]:
-    """One sentence of the grammar, alternatives taken evenly, optional parts half the time."""
-    return _expand(("ref", start), rules, rng, depth)
-
-
-def _expand(node: Node, rules: dict[str, Node], rng: random.Random, depth: int) -> list[str]:
-    kind, value = node
-    if depth > 40:
-        return []
-    if kind == "word":
-        return [str(value)]
-    if kind == "ref":
-        return _expand(rules[str(value)], rules, rng, depth + 1) if value in rules else []
-    if kind == "opt":
-        return _expand(value, rules, rng, depth + 1) if rng.random() < 0.5 else []  # type: ignore[arg-type]
-    if kind == "alt":
-        options: list[Node] = value  # type: ignore[assignment]
-        return _expand(options[rng.randrange(len(options))], rules, rng, depth + 1)
-    out: list[str] = []
-    for item in value:  # type: ignore[attr-defined]
-        out.extend(_expand(item, rules, rng, depth + 1))
-    return out
-
-
-def arpa(sentences: Iterable[tuple[str, ...]]) -> str:
-    """A backoff trigram in ARPA form (absolute discounting)."""
+def arpa(sentences: Iterable[tuple[str, ...]], vocabulary: Iterable[str] = ()) -> str:
+    """A backoff trigram in ARPA form, absolute discounting; every vocabulary word a unigram."""
     counts: list[Counter[tuple[str, ...]]] = [Counter() for _ in range(ORDER)]
     for s in sentences:
         toks = ("<s>", *s, "</s>")
         for k in range(ORDER):
             for i in range(len(toks) - k):
                 counts[k][toks[i : i + k + 1]] += 1
+    for w in vocabulary:
+        counts[0][(w,)] += 1  # every word can be heard, even in an order never generated
     logp = [_probabilities(counts, k) for k in range(ORDER)]
     backoff = [_backoffs(counts, logp, k) for k in range(ORDER - 1)]
     lines = ["\\data\\", *(f"ngram {k + 1}={len(logp[k])}" for k in range(ORDER)), ""]

@@ -20,7 +20,7 @@ import numpy as np
 
 from studio.scene import Scene
 from studio.speech.audio import RATE
-from studio.speech.grammar import SceneGrammar, scene_grammar
+from studio.speech.grammar import SceneLanguage, scene_language
 from studio.speech.heard import Heard, Word
 from studio.speech.pronounce import dictionary, model_dir
 
@@ -36,13 +36,13 @@ class Recogniser:
 
     def __init__(self, scene: Scene, pronunciations: Mapping[str, str] | None = None) -> None:
         self.scene = scene
-        self.grammar: SceneGrammar = scene_grammar(scene)
+        self.language: SceneLanguage = scene_language(scene)
         self._lock = threading.Lock()
         self._folder = tempfile.TemporaryDirectory(prefix="studio-speech-")
         folder = Path(self._folder.name)
-        (folder / "scene.arpa").write_text(self.grammar.arpa(), encoding="utf-8")
+        (folder / "scene.arpa").write_text(self.language.arpa(), encoding="utf-8")
         (folder / "scene.dict").write_text(
-            dictionary(self.grammar.words, pronunciations), encoding="utf-8"
+            dictionary(self.language.words, pronunciations), encoding="utf-8"
         )
         self._decoder = _decoder(folder)
 
@@ -57,27 +57,12 @@ class Recogniser:
             hyp = d.hyp()
             if hyp is None or not hyp.hypstr.strip():
                 return Heard((), 0.0, duration)
-            d.get_lattice()  # computes the word posteriors that seg() then reports
             logmath = d.get_logmath()
-            words = tuple(_words(d.seg(), logmath))
+            d.get_lattice()  # the word posteriors seg() reports come from the lattice
             nbest = _nbest(d, logmath)
-            fit = _fit(d, hyp.score, samples)
+            words = tuple(_words(d.seg(), logmath))
         confidence = min((w.confidence for w in words), default=0.0)
-        return Heard(words, confidence, duration, nbest, fit=fit)
-
-
-def _fit(d: Any, score: int, samples: np.ndarray) -> float:
-    """How much worse the grammar's reading scores than free phones, per frame (0 = as well)."""
-    d.activate_search("phones")
-    try:
-        d.start_utt()
-        d.process_raw(_padded(samples).tobytes(), False, True)
-        d.end_utt()
-        free = d.hyp()
-        frames = max(1, d.n_frames())
-    finally:
-        d.activate_search("_default")
-    return 0.0 if free is None else (free.score - score) / frames
+        return Heard(words, confidence, duration, nbest)
 
 
 def _padded(samples: np.ndarray) -> np.ndarray:
@@ -96,9 +81,7 @@ def _decoder(folder: Path) -> Any:
         dict=str(folder / "scene.dict"),
         loglevel="FATAL",
     )
-    d = Decoder(config)
-    d.add_allphone_file("phones", str(model_dir() / "en-us-phone.lm.bin"))
-    return d
+    return Decoder(config)
 
 
 def _words(segments: Any, logmath: Any) -> list[Word]:
@@ -107,7 +90,7 @@ def _words(segments: Any, logmath: Any) -> list[Word]:
         if s.word.startswith("<") or s.word.startswith("[") or s.word == "<sil>":
             continue
         text = s.word.split("(")[0]
-        conf = min(1.0, max(0.0, logmath.exp(s.prob)))
+        conf = min(1.0, max(0.0, float(s.prob)))  # a posterior already, not a log
         start, end = s.start_frame * FRAME - PAD, (s.end_frame + 1) * FRAME - PAD
         out.append(Word(text, max(0.0, start), max(0.0, end), conf))
     return out
