@@ -46,7 +46,7 @@ from studio.pose import Pose
 from studio.preview import Preview
 from studio.robot import Cell, RobotState, RobotUnavailable
 from studio.scene import Scene
-from studio.speech.heard import Heard
+from studio.speech.heard import Heard, heard_from_json
 from studio.speech.listening import Listening, pointing_times
 from studio.task import model
 from studio.task.autosave import Autosaved, read_autosave, usable_memory, write_autosave
@@ -295,6 +295,11 @@ class Session:
             return self.guide(v)
         elif kind == "say":
             self.say(v)
+        elif kind == "speak":
+            try:
+                self.hear(heard_from_json(ev.heard))
+            except ValueError as exc:
+                return f"{v}: {exc}"
         elif kind == "point":
             self.point(v)
         elif kind == "confirm":

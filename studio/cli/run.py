@@ -1,6 +1,7 @@
 """``studio run SCRIPT.jsonl``: a scripted teaching session, no browser.
 
-One JSON object a line: ``{"say": TEXT}``, ``{"point": ID | {"origin", "direction"} |
+One JSON object a line: ``{"say": TEXT}``, ``{"speak": "FILE.wav"}`` (audio beside the
+script, recognised before the session starts; its ``t`` is when the speech ended), ``{"point": ID | {"origin", "direction"} |
 {"at"}}``, ``{"confirm": bool}``, ``{"guide": {"position", "wxyz"}}``,
 ``{"wait": SECONDS}``, ``{"press": "run" | "stop" | "reset"}``, ``{"teach_pose": LABEL}``
 (the format is :mod:`studio.task.script`; a ``teachin-recording/1`` file is such
@@ -133,6 +134,13 @@ def run(args: argparse.Namespace) -> int:
     args.robot = args.robot or "sim"
     try:
         check_ids(events, scene.ids)
+        if any(ev.kind == "speak" for ev in events):
+            from studio.cli.spoken import AudioError, hear_events
+
+            try:
+                events = hear_events(events, Path(args.script).parent, scene)
+            except AudioError as exc:
+                return fail("run", f"{args.script}: {exc}")
     except ScriptError as exc:
         return fail("run", f"{args.script}: {exc}")
     try:

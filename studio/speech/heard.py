@@ -54,3 +54,21 @@ class Heard:
             "words": [w.to_json() for w in self.words],
             "nbest": [{"text": t, "conf": round(c, 3)} for t, c in self.nbest],
         }
+
+
+def heard_from_json(data: Any) -> Heard:
+    """A recording's ``heard`` back as :class:`Heard`; a ValueError says what is wrong."""
+    if not isinstance(data, dict) or not isinstance(data.get("words"), list):
+        raise ValueError("'heard' must be an object with a 'words' list")
+    words = []
+    for w in data["words"][:200]:
+        if not (isinstance(w, dict) and isinstance(w.get("w"), str) and w["w"].isalpha()):
+            raise ValueError("each heard word needs 'w' (letters), 'start', 'end' and 'conf'")
+        nums = [w.get(k) for k in ("start", "end", "conf")]
+        if not all(isinstance(x, (int, float)) and 0 <= x <= 3600 for x in nums):
+            raise ValueError(f"heard word {w['w']!r}: 'start', 'end', 'conf' must be numbers >= 0")
+        words.append(Word(w["w"].lower()[:40], float(nums[0]), float(nums[1]), min(1.0, float(nums[2]))))
+    conf, duration = data.get("confidence", 0.0), data.get("duration", 0.0)
+    if not all(isinstance(x, (int, float)) and 0 <= x <= 3600 for x in (conf, duration)):
+        raise ValueError("'confidence' and 'duration' must be numbers >= 0")
+    return Heard(tuple(words), min(1.0, float(conf)), float(duration))

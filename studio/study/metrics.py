@@ -6,7 +6,7 @@ Definitions (docs/study.md says the same, for the people who read the numbers):
   a label) to the first moment the dialogue reached Execute (everything taught
   and confirmed); None if it never did;
 - **turns**: the person's dialogue turns (utterances and Yes/No answers);
-- **inputs per modality**: typed (utterances), pointing (gestures), guiding
+- **inputs per modality**: typed (utterances), spoken (speak lines), pointing (gestures), guiding
   (gizmo drags: guide events less than ``STROKE_GAP_S`` apart are one drag),
   buttons (Yes/No, Run/Stop/Reset, Teach current pose, Import task);
 - **Confirm questions**: each new candidate the robot asked about;
@@ -29,7 +29,7 @@ from typing import Any
 
 from studio.task.recording import Recording
 
-MODALITIES = ("typed", "pointing", "guiding", "buttons")
+MODALITIES = ("typed", "spoken", "pointing", "guiding", "buttons")
 STROKE_GAP_S = 1.0
 #: robot reply -> error kind (the first that matches)
 ERROR_REPLIES = (
@@ -59,6 +59,7 @@ class SessionMetrics:
     teach_time_s: float | None
     turns: int
     typed: int
+    spoken: int
     pointing: int
     guiding: int
     buttons: int
@@ -91,6 +92,7 @@ class SessionMetrics:
 def modality_of(kind: str) -> str | None:
     return {
         "say": "typed",
+        "speak": "spoken",
         "point": "pointing",
         "guide": "guiding",
         "confirm": "buttons",
@@ -132,7 +134,7 @@ def session_metrics(rec: Recording) -> SessionMetrics:
                 counts[modality] += 1
             if kind == "guide":
                 last_guide = t
-            if kind in ("say", "confirm"):
+            if kind in ("say", "speak", "confirm"):
                 turns += 1
             if (kind == "confirm" and value is False) or (
                 kind == "say" and state == "Confirm" and REJECTION_WORDS.match(value)
@@ -176,6 +178,7 @@ def session_metrics(rec: Recording) -> SessionMetrics:
         else round(execute_at - first_input, 3),
         turns=turns,
         typed=counts["typed"],
+        spoken=counts["spoken"],
         pointing=counts["pointing"],
         guiding=counts["guiding"],
         buttons=counts["buttons"],
@@ -202,7 +205,7 @@ def _changed(before: dict[str, Any], after: dict[str, Any]) -> int:
 
 #: the numeric measures summarised per group
 SUMMARISED = (
-    "teach_time_s", "turns", "typed", "pointing", "guiding", "buttons",
+    "teach_time_s", "turns", "typed", "spoken", "pointing", "guiding", "buttons",
     "confirm_questions", "rejections", "corrections", "error_count", "execution_s",
 )  # fmt: skip
 

@@ -21,6 +21,7 @@ from studio.task.recording import RecordingError, read_recording
 
 MODALITY_COLOURS = {
     "typed": "#1f5fbf",
+    "spoken": "#7a4fbf",
     "pointing": "#d63c64",
     "guiding": "#2a9d4b",
     "buttons": "#e0a100",

@@ -19,12 +19,14 @@ from studio.pose import Pose, is_number, is_vector
 
 #: Lines that are inputs to the session.
 EVENT_KEYS = (
-    "say", "point", "confirm", "guide", "wait", "press", "teach_pose", "import", "mode", "label",
+    "say", "speak", "point", "confirm", "guide", "wait", "press", "teach_pose", "import", "mode",
+    "label",
 )  # fmt: skip
 #: Lines a recording adds, skipped on replay: the header, observations, the outcome.
 NOTE_KEYS = ("recording", "observed", "robot", "executed", "outcome")
-#: Keys an event line may carry besides its event: its time and, on a point, what the ray hit.
-ANNOTATION_KEYS = ("t", "hit")
+#: Keys an event line may carry besides its event: its time; on a point, what the ray hit; on a
+#: speak line, what the recogniser heard (a recording keeps it: words, timings, confidence).
+ANNOTATION_KEYS = ("t", "hit", "heard")
 PRESS_BUTTONS = ("run", "stop", "reset", "preview")
 TEACH_POSE_LABELS = ("pregrasp", "grasp", "postgrasp", "destination")
 LABEL_KEYS = ("participant", "condition")
@@ -43,10 +45,12 @@ class Event:
     t: float | None
     #: the twin a pointing ray hit when it was cast (recordings only; replay resolves the ray again)
     hit: str | None = None
+    #: a speak line's recognised words (``Heard.to_json``): kept by recordings, replayed as heard
+    heard: dict[str, Any] | None = None
 
     def at(self, t: float) -> Event:
         """This event stamped with session time ``t`` (cheaper than dataclasses.replace)."""
-        return Event(self.line, self.kind, self.value, t, self.hit)
+        return Event(self.line, self.kind, self.value, t, self.hit, self.heard)
 
     def to_json(self) -> dict[str, Any]:
         """The event as a script line (the inverse of :func:`parse_line`)."""
@@ -54,6 +58,8 @@ class Event:
         out: dict[str, Any] = {self.kind: value}
         if self.kind == "point" and self.hit is not None:
             out["hit"] = self.hit
+        if self.kind == "speak" and self.heard is not None:
+            out["heard"] = self.heard
         if self.t is not None:
             out["t"] = round(self.t, 6)
         return out
@@ -122,13 +128,18 @@ def parse_line(raw: str, n: int) -> Event | None:
     hit = obj.get("hit")
     if "hit" in obj and (kind != "point" or not (hit is None or isinstance(hit, str))):
         raise ScriptError(f"line {n}: 'hit' belongs on a 'point' line, as a twin id or null")
+    heard = obj.get("heard")
+    if "heard" in obj and (kind != "speak" or not isinstance(heard, dict)):
+        raise ScriptError(f"line {n}: 'heard' belongs on a 'speak' line, as what was recognised")
     value = _check_value(kind, obj[kind], n)
-    return Event(n, kind, value, None if t is None else float(t), hit)
+    return Event(n, kind, value, None if t is None else float(t), hit, heard)
 
 
 def _check_value(kind: str, v: Any, n: int) -> Any:
     if kind == "say" and not isinstance(v, str):
         raise ScriptError(f"line {n}: 'say' must be a string")
+    if kind == "speak":
+        return _check_audio_name(v, n)
     if kind == "confirm" and not isinstance(v, bool):
         raise ScriptError(f"line {n}: 'confirm' must be true or false")
     if kind == "wait" and (not is_number(v) or v < 0 or v > 3600):
@@ -150,6 +161,16 @@ def _check_value(kind: str, v: Any, n: int) -> Any:
             return Pose.from_json(v)
         except ValueError as exc:
             raise ScriptError(f"line {n}: 'guide' {exc}") from None
+    return v
+
+
+def _check_audio_name(v: Any, n: int) -> str:
+    """A WAV file's name relative to the script's folder, never outside it."""
+    if not isinstance(v, str) or not v.lower().endswith(".wav") or len(v) > 500:
+        raise ScriptError(f"line {n}: 'speak' must be the name of a .wav file beside the script")
+    parts = v.replace("\\", "/").split("/")
+    if v.startswith(("/", "~")) or ":" in v or ".." in parts or "\0" in v:
+        raise ScriptError(f"line {n}: 'speak' file {v!r} must be inside the script's folder")
     return v
 
 
