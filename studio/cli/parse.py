@@ -2,6 +2,7 @@
 
 For evaluating the language understanding on its own, without a session:
 ``studio parse "put the red cube in the box"`` prints one frame;
+``studio parse --audio FILE.wav`` recognises speech first and adds what it heard;
 ``studio parse --batch corpus.jsonl`` reads ``{"text": ..., "scene": ...}`` lines and writes
 one frame a line, in order, building each scene's language model once. An utterance of
 several moves ("put the red cube in the box and the blue cube in the tray") adds a
@@ -33,11 +34,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--batch", metavar="FILE.jsonl", help='read {"text", "scene"} lines, write one frame a line'
     )
+    parser.add_argument(
+        "--audio", metavar="FILE.wav", help="recognise this audio first: the frame adds the words heard"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     if args.batch:
         return _run_batch(Path(args.batch), args.scene, sys.stdout)
+    if args.audio:
+        return _run_audio(Path(args.audio), args.scene)
     if args.text is None:
         return fail("parse", "give an utterance, or --batch FILE.jsonl")
     try:
@@ -45,6 +51,25 @@ def run(args: argparse.Namespace) -> int:
     except SceneError as exc:
         return fail("parse", str(exc))
     print(json.dumps(program_frame(model.understand_moves(args.text), model)))
+    return 0
+
+
+def _run_audio(path: Path, scene_name: str | None) -> int:
+    """The frame of what was heard in ``path``, with the words, their times and confidences."""
+    from studio.speech.audio import AudioError, read_wav  # speech only when asked for
+
+    try:
+        scene = load_scene(scene_name)
+        samples = read_wav(path)
+    except (SceneError, AudioError) as exc:
+        return fail("parse", str(exc))
+    from studio.speech.recogniser import Recogniser
+
+    heard = Recogniser(scene).hear(samples)
+    model = LanguageModel(scene)
+    out = program_frame(model.understand_moves(heard.text), model)
+    out["heard"] = heard.to_json()
+    print(json.dumps(out))
     return 0
 
 

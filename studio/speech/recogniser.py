@@ -3,8 +3,8 @@
 The only module that imports pocketsphinx, and only when a recogniser is made, so
 ``studio parse`` without ``--audio`` (and the whole typed studio) never loads it.
 One :class:`Recogniser` per scene: its model and dictionary are written to a
-private temporary folder when it is built (about a second), and decoding an
-utterance then takes a fraction of its length.
+private temporary folder when it is built (about a second; the decoder reads them
+and the folder is removed), and decoding an utterance then takes a fraction of its length.
 """
 
 from __future__ import annotations
@@ -38,13 +38,13 @@ class Recogniser:
         self.scene = scene
         self.language: SceneLanguage = scene_language(scene)
         self._lock = threading.Lock()
-        self._folder = tempfile.TemporaryDirectory(prefix="studio-speech-")
-        folder = Path(self._folder.name)
-        (folder / "scene.arpa").write_text(self.language.arpa(), encoding="utf-8")
-        (folder / "scene.dict").write_text(
-            dictionary(self.language.words, pronunciations), encoding="utf-8"
-        )
-        self._decoder = _decoder(folder)
+        with tempfile.TemporaryDirectory(prefix="studio-speech-") as name:
+            folder = Path(name)  # read once by the decoder, then gone
+            (folder / "scene.arpa").write_text(self.language.arpa(), encoding="utf-8")
+            (folder / "scene.dict").write_text(
+                dictionary(self.language.words, pronunciations), encoding="utf-8"
+            )
+            self._decoder = _decoder(folder)
 
     def hear(self, samples: np.ndarray) -> Heard:
         """16 kHz mono int16 samples as what was heard (an empty reading if nothing was)."""
