@@ -134,8 +134,10 @@ class Session:
             if intent in ("confirm", "reject") and heard.confidence >= self.listening.confident:
                 return self._heard_answered(intent == "confirm")
         u = self.language.understand_moves(heard.text, self.where.positions())[0]
-        reply = self.listening.judge(heard, u, self.clock)
+        reply = self.listening.judge(heard, u)
         if reply is not None:
+            if self.listening.pending is not None:  # the gestures made while it was said, kept
+                self.listening.gesture = self._fused(pointing_times(u, heard, self.clock))
             self.log.say(reply)
             self.log.changed()
             return
@@ -143,15 +145,16 @@ class Session:
 
     def _heard_answered(self, yes: bool) -> None:
         """Yes or no to "Did you say ...?": the reading acted on, or asked for again."""
+        gesture = self.listening.gesture
         heard = self.listening.take()
         if not yes or heard is None:
             self.log.say("Sorry. Please say it again.")
             self.log.changed()
             return
-        self._understand(heard.text, Modality.SPEECH, heard, end=self.listening.heard_at)
+        self._understand(heard.text, Modality.SPEECH, heard, gesture)
 
     def _understand(
-        self, text: str, mod: Modality, heard: Heard | None, end: float | None = None
+        self, text: str, mod: Modality, heard: Heard | None, kept: Gesture | None = None
     ) -> None:
         moves = self.language.understand_moves(text, self.where.positions())
         u = self.intents.resolve_anaphora(moves[0])
@@ -159,8 +162,9 @@ class Session:
             return self._list_answered(u.intent == "confirm", mod)
         if self.program.queue(u, moves[1:]):
             return self.log.changed()  # "all the cubes": the list is confirmed first
-        now = self.clock if end is None else end
-        times = [self.clock] if heard is None else pointing_times(u, heard, now)
+        if kept is not None:  # asked back: the gestures made while it was said
+            return self.intents.handle(u, mod, kept)
+        times = [self.clock] if heard is None else pointing_times(u, heard, self.clock)
         near = [self.fusion.gesture_near(t, consume=False) for t in times]
         if needs_pointing(u) and not any(near):
             self.fusion.hold(HeldUtterance(self.clock, u, mod))

@@ -114,3 +114,13 @@ def test_a_spoken_turn_keeps_its_words_timings_and_confidence(session):
     assert spoken["text"] == "pick the mug" and spoken["duration"] == 1.2
     assert [w["w"] for w in spoken["words"]] == ["pick", "the", "mug"]
     assert spoken["words"][2]["start"] == 0.8 and spoken["confidence"] == 0.9
+
+
+def test_asked_back_the_gesture_made_on_this_is_kept_until_yes(session):
+    session.point("red_cube")
+    session.advance(0.5)
+    session.hear(heard("pick@0.2 this@0.6 up@1.0", 1.3, confidence=0.2))
+    session.advance(5.0)  # the window passes while the person answers
+    session.confirm(True)
+    settle(session)
+    assert session.highlighted == "red_cube", robot_lines(session)

@@ -10,6 +10,7 @@ integration windows are defined), where typed words only have the moment they ar
 
 from __future__ import annotations
 
+from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import Understanding
 from studio.speech.heard import Heard
 
@@ -23,11 +24,12 @@ class Listening:
     def __init__(self, confident: float = CONFIDENT) -> None:
         self.confident = confident
         self.pending: Heard | None = None
-        self.heard_at = 0.0  # when the pending reading's audio ended (session clock)
+        #: the gesture(s) fused with the pending reading's pointing words, taken when it was heard
+        self.gesture: Gesture | None = None
 
-    def judge(self, heard: Heard, u: Understanding, now: float) -> str | None:
+    def judge(self, heard: Heard, u: Understanding) -> str | None:
         """None when ``heard`` may be acted on; else what to say back (a doubtful one is kept)."""
-        self.pending, self.heard_at = None, now
+        self.pending, self.gesture = None, None
         if not heard.words:
             return "I didn't catch that. Could you say it again?"
         if u.intent == "unknown":
@@ -39,7 +41,7 @@ class Listening:
 
     def take(self) -> Heard | None:
         """The doubtful reading, now answered (taken off)."""
-        heard, self.pending = self.pending, None
+        heard, self.pending, self.gesture = self.pending, None, None
         return heard
 
 
