@@ -95,7 +95,7 @@ def session_utterances() -> list[tuple[str, str]]:
         for line in script.read_text().splitlines():
             said = json.loads(line).get("say") if line.strip() else None
             if isinstance(said, str) and said.strip():
-                out.append((said, spec["scene"]))
+                out.append((said, str(ROOT / spec["scene"])))
     return out
 
 
@@ -104,7 +104,7 @@ def nlu_sample(every: int) -> list[tuple[str, str]]:
     out = []
     for path in sorted(NLU.glob("*.jsonl")):
         rows = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
-        out.extend((r["text"], r["scene"]) for r in rows[::every])
+        out.extend((r["text"], str(ROOT / r["scene"])) for r in rows[::every])
     return out
 
 
@@ -113,3 +113,61 @@ def voiced(items: list[tuple[str, str]]) -> Iterator[tuple[str, str, str, int]]:
     for k, (text, scene) in enumerate(items):
         voice, wpm = VOICES[k % len(VOICES)]
         yield text, scene, voice, wpm
+
+
+def word_errors(ref: list[str], hyp: list[str]) -> int:
+    """Levenshtein distance over words (substitutions, insertions, deletions)."""
+    row = list(range(len(hyp) + 1))
+    for i, r in enumerate(ref, 1):
+        prev, row[0] = row[0], i
+        for j, h in enumerate(hyp, 1):
+            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (r != h))
+    return row[-1]
+
+
+def measure(items: list[tuple[str, str]], snr: float | None, folder: Path) -> dict[str, float]:
+    """Speak each in-vocabulary item, recognise it, and compare its frame with the typed one.
+
+    A frame that differs is a *question* when the studio would ask (the reading is doubtful
+    or not understood) and a *wrong move* when it would act on it."""
+    import time
+
+    from studio.cli.parse import program_frame
+    from studio.dialogue.language import LanguageModel
+    from studio.dialogue.tokens import tokenize
+    from studio.scene import load_scene
+    from studio.speech.audio import read_wav
+    from studio.speech.listening import CONFIDENT
+    from studio.speech.recogniser import Recogniser
+
+    models: dict[str, tuple[Recogniser, LanguageModel]] = {}
+    n = same = asked = wrong = errors = words = 0
+    decode = audio = 0.0
+    for text, scene, voice, wpm in voiced(items):
+        if scene not in models:
+            loaded = load_scene(scene)
+            models[scene] = (Recogniser(loaded), LanguageModel(loaded))
+        rec, lm = models[scene]
+        ref = [t for t in tokenize(text) if t[:1].isalpha()]
+        if not ref or any(t not in rec.language.words for t in ref):
+            continue  # a typo, a digit or another language: not something one can say
+        x = read_wav(speak(text, folder, voice, wpm, snr, lead=0.3))
+        t0 = time.perf_counter()
+        heard = rec.hear(x)
+        decode += time.perf_counter() - t0
+        audio += heard.duration
+        typed = program_frame(lm.understand_moves(text), lm)
+        spoken = program_frame(lm.understand_moves(heard.text), lm)
+        n += 1
+        errors += word_errors(ref, heard.text.split())
+        words += len(ref)
+        if spoken == typed:
+            same += 1
+        elif heard.confidence < CONFIDENT or spoken["intent"] == "unknown":
+            asked += 1
+        else:
+            wrong += 1
+    return {
+        "n": n, "agree": same / max(n, 1), "asked": asked / max(n, 1),
+        "wrong": wrong / max(n, 1), "wer": errors / max(words, 1), "rtf": decode / max(audio, 1e-9),
+    }  # fmt: skip

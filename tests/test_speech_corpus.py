@@ -1,0 +1,37 @@
+"""Frames understood from speech against the same sentences typed, over a corpus made here.
+
+Every scripted session's utterances and every 24th line of each NLU set, spoken by
+espeak-ng in four voices and speeds, with sox pink noise at 20 and 10 dB SNR. Lines
+that cannot be said (typos, digits, other languages) are left out.
+"""
+
+from __future__ import annotations
+
+import pytest
+from speech_corpus import ToolMissing, measure, nlu_sample, require_tools, session_utterances
+
+pytestmark = pytest.mark.speech
+
+
+@pytest.fixture(scope="session")
+def corpus(tmp_path_factory):
+    try:
+        require_tools()
+    except ToolMissing as exc:
+        pytest.fail(str(exc))
+    return tmp_path_factory.mktemp("speech_corpus")
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="not reached yet: on espeak-ng speech pocketsphinx's en-us model agrees with typed "
+    "frames on about 40 % of the corpus, and a confident reading can still be wrong "
+    "(docs/speech.md, bench/speech.py)",
+)
+@pytest.mark.parametrize("snr, agreement", [(20.0, 0.95), (10.0, 0.85)])
+def test_speech_frames_match_typed_and_every_miss_is_a_question(corpus, snr, agreement):
+    m = measure(session_utterances() + nlu_sample(24), snr, corpus)
+    assert m["n"] >= 60
+    assert m["agree"] >= agreement, m
+    assert m["wrong"] == 0, m
