@@ -9,7 +9,6 @@ and the folder is removed), and decoding an utterance then takes a fraction of i
 
 from __future__ import annotations
 
-import math
 import tempfile
 import threading
 from collections.abc import Mapping
@@ -29,6 +28,8 @@ FRAME = 0.01
 NBEST = 5
 #: Silence put before and after the audio (seconds); word times are given without it.
 PAD = 0.3
+#: Standard deviation of the noise floor added (int16 units: about 50 dB below full scale).
+DITHER = 100.0
 
 
 class Recogniser:
@@ -59,17 +60,22 @@ class Recogniser:
                 return Heard((), 0.0, duration)
             logmath = d.get_logmath()
             d.get_lattice()  # the word posteriors seg() reports come from the lattice
-            nbest = _nbest(d, logmath)
+            nbest = _nbest(d)
             words = tuple(_words(d.seg(), logmath))
         confidence = min((w.confidence for w in words), default=0.0)
         return Heard(words, confidence, duration, nbest)
 
 
 def _padded(samples: np.ndarray) -> np.ndarray:
-    """The samples between two short silences: a word that starts at sample 0 is otherwise lost
-    (the decoder's noise floor and cepstral mean need a moment of background first)."""
-    pad = np.zeros(int(PAD * RATE), dtype=np.int16)
-    return np.concatenate([pad, np.asarray(samples, dtype=np.int16), pad])
+    """The samples between two short silences, with a faint noise floor: a word that starts at
+    sample 0 is otherwise lost (the decoder's noise floor and cepstral mean need a moment of
+    background first), and digital silence (synthesised speech, a muted microphone) throws
+    off the feature normalisation: measured here, clean espeak-ng speech was understood less
+    often than the same speech at 20 dB SNR, until this dither."""
+    pad = np.zeros(int(PAD * RATE))
+    x = np.concatenate([pad, np.asarray(samples, dtype=np.float64), pad])
+    x += np.random.default_rng(0).normal(0.0, DITHER, len(x))
+    return np.clip(np.round(x), -32768, 32767).astype(np.int16)
 
 
 def _decoder(folder: Path) -> Any:
@@ -96,20 +102,14 @@ def _words(segments: Any, logmath: Any) -> list[Word]:
     return out
 
 
-def _nbest(d: Any, logmath: Any) -> tuple[tuple[str, float], ...]:
-    """Distinct readings, best first, each with its share of the n-best's probability."""
+def _nbest(d: Any) -> tuple[tuple[str, float], ...]:
+    """Distinct readings, best first, each with its share of the n-best's probability (the
+    bindings give each hypothesis's score as a probability already)."""
     seen: dict[str, float] = {}
-    try:
-        for i, nb in enumerate(d.nbest()):
-            if i >= NBEST * 3 or len(seen) >= NBEST:
-                break
-            text = " ".join(w for w in nb.hypstr.split() if not w.startswith("<"))
-            seen.setdefault(text, float(nb.score))
-    except (RuntimeError, ValueError):
-        return ()
-    if not seen:
-        return ()
-    top = max(seen.values())
-    weights = {t: math.exp(max(-50.0, (s - top) / 5000.0)) for t, s in seen.items()}
-    total = sum(weights.values())
-    return tuple((t, w / total) for t, w in weights.items())
+    for i, nb in enumerate(d.nbest()):
+        if i >= NBEST * 3 or len(seen) >= NBEST or nb is None:
+            break
+        text = " ".join(w for w in nb.hypstr.split() if not w.startswith("<"))
+        seen.setdefault(text, max(0.0, float(nb.score)))
+    total = sum(seen.values())
+    return tuple((t, p / total if total > 0 else 0.0) for t, p in seen.items())
