@@ -39,7 +39,9 @@ def latency(folder: Path, repeats: int = 5) -> float:
 
     scene = load_scene("workbench")
     rec = Recogniser(scene)
-    x = read_wav(speak("pick up the red cube and put it in the box", folder, "en-us", 130, lead=0.3))
+    x = read_wav(
+        speak("pick up the red cube and put it in the box", folder, "en-us", 130, lead=0.3)
+    )
     times = []
     for _ in range(repeats):
         session = new_session(scene)

@@ -53,7 +53,9 @@ def speak(text: str, folder: Path, voice: str = "en-us", wpm: int = 150, snr: fl
     folder.mkdir(parents=True, exist_ok=True)
     raw, clean = folder / f"{key}.espeak.wav", folder / f"{key}.clean.wav"
     _run(["espeak-ng", "-v", voice, "-s", str(wpm), "-w", str(raw), text])
-    _run(["sox", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(clean), "pad", f"{lead:g}", "0"])
+    _run(
+        ["sox", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(clean), "pad", f"{lead:g}", "0"]
+    )
     if snr is None:
         clean.replace(out)
     else:

@@ -18,7 +18,7 @@ from studio.scene import load_scene
 from studio.speech.audio import read_wav
 from studio.speech.grammar import scene_language
 from studio.speech.listening import CONFIDENT
-from studio.speech.pronounce import compound, cmudict, pronunciations
+from studio.speech.pronounce import cmudict, compound, pronunciations
 
 pytestmark = pytest.mark.speech
 VOICE = ("en-us", 130)
@@ -154,3 +154,40 @@ def test_a_session_spoken_from_wav_files_teaches_and_runs_as_its_typed_twin(
     assert spoken["params"]["object"] == "red_cube" and spoken["params"]["destination"] == "box"
     heard = [t for t in spoken["transcript"] if t.get("spoken")]
     assert len(heard) == 3 and heard[0]["spoken"]["words"][4]["w"] == "this"
+
+
+@pytest.mark.parametrize(
+    "heard",
+    [
+        {"words": "pick"},
+        {"words": [{"w": "pick", "start": -1, "end": 0.3, "conf": 0.9}]},
+        {"words": [{"w": "<script>", "start": 0, "end": 0.3, "conf": 0.9}]},
+        {"words": [], "duration": 1e400},
+    ],
+)
+def test_a_recorded_heard_that_is_malformed_is_one_line_and_exit_2(tmp_path, heard):
+    script = tmp_path / "r.jsonl"
+    script.write_text(json.dumps({"speak": "x.wav", "heard": heard}) + "\n")
+    out = studio("run", str(script))
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "heard" in out.stderr or "'words'" in out.stderr or "number" in out.stderr
+
+
+def test_a_recorded_spoken_turn_replays_as_heard_without_its_audio(tmp_path):
+    heard = {
+        "text": "pick the red cube",
+        "confidence": 0.9,
+        "duration": 1.2,
+        "words": [
+            {"w": w, "start": 0.2 * i, "end": 0.2 * i + 0.2, "conf": 0.9}
+            for i, w in enumerate(["pick", "the", "red", "cube"])
+        ],
+    }
+    script = tmp_path / "r.jsonl"
+    script.write_text(json.dumps({"speak": "gone.wav", "heard": heard}) + "\n")
+    out = studio("run", str(script), "--robot", "kinematic")
+    assert out.returncode == 3, out.stderr  # taught in part: unfinished, not an error
+    result = json.loads(out.stdout)
+    assert result["state"] == "Confirm"
+    assert result["transcript"][0]["spoken"]["words"][2]["w"] == "red"
+    assert result["transcript"][1]["text"] == "Do you mean the red cube?"

@@ -59,7 +59,7 @@ def test_the_same_words_typed_fuse_by_the_utterance(session):
 
 
 def test_a_gesture_far_from_the_end_but_near_this_is_still_fused(session):
-    """"this" said early in a long utterance: its gesture is 4.5 s before the audio ends,
+    """ "this" said early in a long utterance: its gesture is 4.5 s before the audio ends,
     outside a per-utterance window of 3 s, yet 0.5 s from the word."""
     session.point("red_cube")
     session.advance(5.0)

@@ -35,7 +35,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--batch", metavar="FILE.jsonl", help='read {"text", "scene"} lines, write one frame a line'
     )
     parser.add_argument(
-        "--audio", metavar="FILE.wav", help="recognise this audio first: the frame adds the words heard"
+        "--audio",
+        metavar="FILE.wav",
+        help="recognise this audio first: the frame adds the words heard",
     )
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from studio.pose import is_number
+
 #: Words that point: each is fused with the gesture made nearest the moment it was said.
 DEICTIC_WORDS = ("this", "that", "there", "here", "these", "those")
 
@@ -64,11 +66,16 @@ def heard_from_json(data: Any) -> Heard:
     for w in data["words"][:200]:
         if not (isinstance(w, dict) and isinstance(w.get("w"), str) and w["w"].isalpha()):
             raise ValueError("each heard word needs 'w' (letters), 'start', 'end' and 'conf'")
-        nums = [w.get(k) for k in ("start", "end", "conf")]
-        if not all(isinstance(x, (int, float)) and 0 <= x <= 3600 for x in nums):
-            raise ValueError(f"heard word {w['w']!r}: 'start', 'end', 'conf' must be numbers >= 0")
-        words.append(Word(w["w"].lower()[:40], float(nums[0]), float(nums[1]), min(1.0, float(nums[2]))))
-    conf, duration = data.get("confidence", 0.0), data.get("duration", 0.0)
-    if not all(isinstance(x, (int, float)) and 0 <= x <= 3600 for x in (conf, duration)):
-        raise ValueError("'confidence' and 'duration' must be numbers >= 0")
-    return Heard(tuple(words), min(1.0, float(conf)), float(duration))
+        start, end, conf = (
+            _seconds(w.get(k), f"heard word {w['w']!r}: {k!r}") for k in ("start", "end", "conf")
+        )
+        words.append(Word(w["w"].lower()[:40], start, end, min(1.0, conf)))
+    conf = _seconds(data.get("confidence", 0.0), "'confidence'")
+    return Heard(tuple(words), min(1.0, conf), _seconds(data.get("duration", 0.0), "'duration'"))
+
+
+def _seconds(x: Any, what: str) -> float:
+    """A number from 0 to an hour (times and confidences alike), or a ValueError naming it."""
+    if not is_number(x) or not 0 <= x <= 3600:
+        raise ValueError(f"{what} must be a number from 0 to 3600")
+    return float(x)
