@@ -12,7 +12,7 @@ import subprocess
 import sys
 
 import pytest
-from speech_corpus import ToolMissing, require_tools, speak
+from speech_corpus import ROOT, ToolMissing, require_tools, speak
 
 from studio.scene import load_scene
 from studio.speech.audio import read_wav
@@ -191,3 +191,16 @@ def test_a_recorded_spoken_turn_replays_as_heard_without_its_audio(tmp_path):
     assert result["state"] == "Confirm"
     assert result["transcript"][0]["spoken"]["words"][2]["w"] == "red"
     assert result["transcript"][1]["text"] == "Do you mean the red cube?"
+
+
+def test_the_recogniser_is_rebuilt_when_the_scene_changes(tmp_path):
+    from studio.speech.recogniser import recogniser_for
+
+    data = json.loads((ROOT / "scenes" / "workbench.json").read_text())
+    first = recogniser_for(load_scene("workbench"))
+    assert recogniser_for(load_scene("workbench")) is first
+    assert "gizmo" not in first.language.words
+    data["twins"][0]["name"] = "gizmo"
+    (tmp_path / "edited.json").write_text(json.dumps(data))
+    edited = recogniser_for(load_scene(tmp_path / "edited.json"))
+    assert edited is not first and "gizmo" in edited.language.words

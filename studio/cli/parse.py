@@ -65,9 +65,9 @@ def _run_audio(path: Path, scene_name: str | None) -> int:
         samples = read_wav(path)
     except (SceneError, AudioError) as exc:
         return fail("parse", str(exc))
-    from studio.speech.recogniser import Recogniser
+    from studio.speech.recogniser import recogniser_for
 
-    heard = Recogniser(scene).hear(samples)
+    heard = recogniser_for(scene).hear(samples)
     model = LanguageModel(scene)
     out = program_frame(model.understand_moves(heard.text), model)
     out["heard"] = heard.to_json()

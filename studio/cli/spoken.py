@@ -35,9 +35,9 @@ def hear_events(events: list[Event], folder: Path, scene: Scene) -> list[Event]:
             continue
         samples = read_wav(_inside(folder, ev.value, ev.line))
         if recogniser is None:
-            from studio.speech.recogniser import Recogniser  # only scripts with audio load it
+            from studio.speech.recogniser import recogniser_for  # only scripts with audio load it
 
-            recogniser = Recogniser(scene)
+            recogniser = recogniser_for(scene)
         heard = recogniser.hear(samples)
         out.append(Event(ev.line, ev.kind, ev.value, ev.t, ev.hit, heard.to_json()))
     return out

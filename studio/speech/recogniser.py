@@ -113,3 +113,21 @@ def _nbest(d: Any) -> tuple[tuple[str, float], ...]:
         seen.setdefault(text, max(0.0, float(nb.score)))
     total = sum(seen.values())
     return tuple((t, p / total if total > 0 else 0.0) for t, p in seen.items())
+
+
+_BUILT: dict[str, Recogniser] = {}
+_BUILT_LOCK = threading.Lock()
+#: Recognisers kept at once (a studio switching between a few scenes builds each once).
+KEEP = 4
+
+
+def recogniser_for(scene: Scene) -> Recogniser:
+    """The recogniser of ``scene``, built on first use and again whenever the scene's content
+    changes (keyed by its content hash: an edited scene file gets a new language)."""
+    key = scene.content_hash
+    with _BUILT_LOCK:
+        if key not in _BUILT:
+            if len(_BUILT) >= KEEP:
+                _BUILT.pop(next(iter(_BUILT)))
+            _BUILT[key] = Recogniser(scene)
+        return _BUILT[key]
