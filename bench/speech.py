@@ -68,8 +68,9 @@ def main() -> None:
     for label, snr in (("clean", None), ("20 dB", 20.0), ("10 dB", 10.0)):
         m = measure(items, snr, folder)
         results[label] = m
-        print(f"{label:>6}: n={m['n']:.0f} WER {m['wer']:.1%}  frames agree {m['agree']:.1%}  "
-              f"asked {m['asked']:.1%}  wrong moves {m['wrong']:.1%}  RTF {m['rtf']:.2f}")  # fmt: skip
+        print(f"{label:>6}: n={m['n']:.0f} WER {m['wer']:.1%}  frames agree {m['agree']:.1%} "
+              f"(acted on at once {m['at_once']:.1%})  misses asked {m['asked']:.1%}  "
+              f"wrong moves {m['wrong']:.1%}  RTF {m['rtf']:.2f}")  # fmt: skip
     ms = latency(folder)
     print(
         f"ratios: agree20/goal {results['20 dB']['agree'] / 0.95:.2f}  "

@@ -131,7 +131,8 @@ def measure(items: list[tuple[str, str]], snr: float | None, folder: Path) -> di
     """Speak each in-vocabulary item, recognise it, and compare its frame with the typed one.
 
     A frame that differs is a *question* when the studio would ask (the reading is doubtful
-    or not understood) and a *wrong move* when it would act on it."""
+    or not understood) and a *wrong move* when it would act on it; ``at_once`` counts the
+    frames that agree and are acted on without "Did you say ...?" first."""
     import time
 
     from studio.cli.parse import program_frame
@@ -143,7 +144,7 @@ def measure(items: list[tuple[str, str]], snr: float | None, folder: Path) -> di
     from studio.speech.recogniser import Recogniser
 
     models: dict[str, tuple[Recogniser, LanguageModel]] = {}
-    n = same = asked = wrong = errors = words = 0
+    n = same = at_once = asked = wrong = errors = words = 0
     decode = audio = 0.0
     for text, scene, voice, wpm in voiced(items):
         if scene not in models:
@@ -163,13 +164,15 @@ def measure(items: list[tuple[str, str]], snr: float | None, folder: Path) -> di
         n += 1
         errors += word_errors(ref, heard.text.split())
         words += len(ref)
+        doubtful = heard.confidence < CONFIDENT or spoken["intent"] == "unknown"
         if spoken == typed:
             same += 1
+            at_once += not doubtful
         elif heard.confidence < CONFIDENT or spoken["intent"] == "unknown":
             asked += 1
         else:
             wrong += 1
     return {
-        "n": n, "agree": same / max(n, 1), "asked": asked / max(n, 1),
+        "n": n, "agree": same / max(n, 1), "at_once": at_once / max(n, 1), "asked": asked / max(n, 1),
         "wrong": wrong / max(n, 1), "wer": errors / max(words, 1), "rtf": decode / max(audio, 1e-9),
     }  # fmt: skip

@@ -14,8 +14,10 @@ from studio.dialogue.fusion import Gesture
 from studio.dialogue.language import Understanding
 from studio.speech.heard import Heard
 
-#: A reading less sure than this (its least sure word's posterior) is asked back.
-CONFIDENT = 0.5
+#: A reading less sure than this (its least sure word's posterior) is asked back. Measured on
+#: the bench corpus: at 0.7 no confident misreading at 20 or 10 dB (one in 82 clean); at 0.5, two
+#: at 20 dB.
+CONFIDENT = 0.7
 
 
 class Listening:
