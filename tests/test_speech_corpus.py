@@ -25,9 +25,9 @@ def corpus(tmp_path_factory):
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reached yet: on espeak-ng speech pocketsphinx's en-us model agrees with typed "
-    "frames on about 40 % of the corpus, and a confident reading can still be wrong "
-    "(docs/speech.md, bench/speech.py)",
+    reason="not reached yet: on espeak-ng speech pocketsphinx's en-us model gives frames that "
+    "agree with typed ones on 52 % of the corpus at 20 dB and 42 % at 10 dB (docs/speech.md, "
+    "bench/speech.py)",
 )
 @pytest.mark.parametrize("snr, agreement", [(20.0, 0.95), (10.0, 0.85)])
 def test_speech_frames_match_typed_and_every_miss_is_a_question(corpus, snr, agreement):
