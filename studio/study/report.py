@@ -22,6 +22,7 @@ from studio.study.metrics import MODALITIES, GroupSummary, SessionMetrics, summa
 
 MODALITY_COLOURS = {
     "typed": "#1f5fbf",
+    "spoken": "#7a4fbf",
     "pointing": "#d63c64",
     "guiding": "#2a9d4b",
     "buttons": "#e0a100",
