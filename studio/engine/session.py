@@ -39,22 +39,23 @@ from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript, Turn
 from studio.engine.documents import SessionDocuments
+from studio.engine.narration import RUN_STOPPED, Narration
+from studio.engine.readout import SessionReadout
 from studio.execution.executor import Executor
 from studio.execution.free_moves import guided_pose_hits
 from studio.execution.preview import CellFactory, Preview
-from studio.execution.skill import Execution
 from studio.formats.autosave import Autosaved, read_autosave, usable_memory, write_autosave
 from studio.formats.script import Event
 from studio.formats.taskfile import Modality, TaskFileError, task_from_json
 from studio.motion.planner import the
 from studio.pose import Pose
-from studio.robot import Cell, RobotState, RobotUnavailable
+from studio.robot import Cell, RobotUnavailable
 from studio.scene import Scene
 from studio.speech.heard import Heard, heard_from_json
 from studio.speech.listening import Listening, pointing_times
 from studio.task import model
 from studio.task.model import Param
-from studio.world.queries import WorldQueries, twin_of
+from studio.world.queries import WorldQueries
 
 __all__ = ["FusionWindow", "Session", "Turn"]
 
@@ -77,7 +78,7 @@ def _robot_guard(method: Callable[..., _R]) -> Callable[..., _R | None]:
     return wrapper
 
 
-class Session:
+class Session(SessionReadout):
     """A teaching session in one scene, with one robot cell."""
 
     def __init__(
@@ -104,7 +105,7 @@ class Session:
         self.builder = ParameterBuilder(scene, self.language, self.where)
         self.teaching = Teaching(scene, self.log, self.where, self._hover, lambda: self.clock)
         self.executor = Executor(
-            scene, cell, self.teaching.machine, _Narration(self), self.where, ghost_cell
+            scene, cell, self.teaching.machine, Narration(self), self.where, ghost_cell
         )
         self.program = ProgramTeaching(scene, self.teaching, self.log)
         actions = EngineActions(
@@ -370,80 +371,6 @@ class Session:
         for g in expired.gestures:
             self.teaching.lone_gesture(g)
 
-    # ===== outputs =================================================================
-    @property
-    def state(self) -> model.TaskState:
-        return self.teaching.state
-
-    @property
-    def transcript(self) -> list[Turn]:
-        return self.log.turns
-
-    @property
-    def prompt(self) -> str:
-        return self.log.prompt
-
-    @property
-    def revision(self) -> int:
-        return self.log.revision
-
-    @property
-    def provenance(self) -> dict[Param, Any]:
-        return self.teaching.provenance
-
-    @property
-    def confirmations(self) -> int:
-        return self.teaching.confirmations
-
-    @property
-    def completed_tasks(self) -> list[dict[str, Any]]:
-        return self.teaching.completed_tasks
-
-    @property
-    def execution(self) -> Execution | None:
-        return self.executor.execution
-
-    @property
-    def execution_outcome(self) -> dict[str, Any] | None:
-        return self.executor.outcome
-
-    @property
-    def dialogue_state(self) -> str:
-        return self.docs.dialogue_state()
-
-    @property
-    def highlighted(self) -> str | None:
-        c = self.state.candidate
-        return None if c is None else twin_of(c.value)
-
-    @property
-    def choices(self) -> list[str]:
-        c = self.state.candidate
-        return [] if c is None else [twin_of(v) for v in (c.value, *c.queue)]
-
-    @property
-    def busy(self) -> bool:
-        return (
-            self.executor.execution is not None
-            or self.executor.releasing
-            or self.cell.arm.state().busy
-        )
-
-    @property
-    def robot_offline(self) -> bool:
-        """The robot went offline and has not come back (said once in the transcript)."""
-        return self.executor.offline
-
-    @property
-    def progress(self) -> float | None:
-        return self.executor.progress
-
-    def robot_state(self) -> RobotState:
-        return self.cell.state()
-
-    def twin_poses(self) -> dict[str, Pose]:
-        return self.where.poses()
-
     def import_task_text(self, text: str) -> None:
         """Load a taught task (validated against the schema and this scene); a bad file changes nothing."""
         try:
@@ -531,32 +458,6 @@ class Session:
     def _new_task(self) -> None:
         self.teaching.new_task()
         self.executor.outcome = None
-
-
-#: what an import or reset during an execution says, before its own reply
-RUN_STOPPED = "Stopped: {what} came while the robot was executing (from this tab or another)."
-
-
-class _Narration:
-    """The executor's news, worded by the dialogue and put in the session's transcript."""
-
-    def __init__(self, session: Session) -> None:
-        self._s = session
-
-    def say(self, text: str) -> None:
-        self._s.log.say(text)
-
-    def changed(self) -> None:
-        self._s.log.changed()
-
-    def describe(self, twin: str) -> str:
-        return replies.describe(self._s.scene, twin)
-
-    def next_question(self) -> str:
-        return self._s.teaching.next_question()
-
-    def recovered(self, effects: tuple[Any, ...]) -> None:
-        self._s.teaching.react(effects)
 
 
 def _clean_text(text: Any) -> str:
