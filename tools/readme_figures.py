@@ -7,7 +7,7 @@
 - the tier times, which only a person who ran them can give: they are typed into the
   block's table (with the date and the machine's load) and this script keeps those rows.
 
-``tests/test_readme_figures.py`` checks the block against the code: the counts by a fresh
+``tests/house/test_readme_figures.py`` checks the block against the code: the counts by a fresh
 collection, the outputs by running the commands (all but ``wall_seconds``, a time).
 """
 

@@ -6,7 +6,7 @@ spot for a Destination (where is "left of the mug", from the person's or the rob
 and whether it may modify a landmark ("the bench in the workshop"). The reader takes its
 relation words from the registry it is given, the grounder its tests and rankings, the
 parameter builder its spots, so adding "on top of" or "diagonally behind" is one entry and
-its tests (``tests/test_relations.py`` adds one to a registry of its own).
+its tests (``tests/dialogue/test_relations.py`` adds one to a registry of its own).
 
 Positions ("the left cube", "the one in the middle", "the nearest one") are entries of
 arity 0: a cost per candidate, lowest best. Part words ("drawer", "shelf", "half", "end")

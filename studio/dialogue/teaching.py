@@ -142,7 +142,10 @@ class Teaching:
         for p, v in self.state.memory.items():
             changed = p not in before.memory or before.memory[p] != v
             is_default = p not in self._prov_hint and self.state.defaults.get(p) == v
-            if (changed or p not in self.provenance) and not is_default:
+            confirmed_now = p in self.state.confirmed and p not in before.confirmed
+            if (changed or confirmed_now or p not in self.provenance) and not is_default:
+                # an O or D remembered before it was confirmed is stamped again when it is:
+                # its time is its own confirmation's, not that of the input it rode in on
                 self.provenance[p] = Provenance.now(self._prov_hint.get(p, modality), self._clock())
 
     def undo(self) -> None:

@@ -117,7 +117,7 @@ def _segments(steps: list[Step], scene: Scene, task: PickPlace) -> tuple[Segment
             continue
         if cmd.kind == "close":
             out += [
-                Grip(f"F: close with {task.force:g} N", close=True, force=task.force),
+                Grip(f"F: close (taught {task.force:g} N)", close=True, force=task.force),
                 Payload(f"holding the {task.object}", scene.twin(task.object).mass),
             ]
         elif cmd.kind == "open":

@@ -328,3 +328,18 @@ def test_autosave_is_versioned_and_a_foreign_file_is_refused(session, tmp_path):
     )
     session.load_autosave(legacy)
     assert session.state.memory[Param.O] == "red_cube"
+
+
+def test_a_destination_is_stamped_when_it_is_confirmed_not_when_it_was_said(scene):
+    """The Destination rode in with the Object and joined S_m on the Object's confirmation;
+    its provenance time is its own confirmation's (the Task panel showed the Object's)."""
+    s = new_session(scene)
+    s.say("pick the red cube and put it in the box")
+    s.advance(1.0)
+    s.confirm(True)  # the cube
+    assert s.state.candidate is not None and s.state.candidate.param is Param.D
+    s.advance(1.0)
+    s.confirm(True)  # the box
+    o, d = s.provenance[Param.O], s.provenance[Param.D]
+    assert d.session_s == pytest.approx(s.clock) and d.session_s > o.session_s
+    assert str(d.modality) == "typed"
