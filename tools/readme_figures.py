@@ -2,7 +2,7 @@
 
 ``python tools/readme_figures.py`` rewrites the block between the markers in README.md:
 
-- the number of tests, from one ``pytest --collect-only`` (total, per marker, the quick tier);
+- the number of tests, from one ``pytest --collect-only`` (total, the fast tier, per marker);
 - the real output of ``studio pick red_cube --to box`` and of ``studio parse``;
 - the tier times, which only a person who ran them can give: they are typed into the
   block's table (with the date and the machine's load) and this script keeps those rows.
@@ -25,8 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 BEGIN = "<!-- generated: tools/readme_figures.py (run it to refresh; the tier times are typed in, and kept) -->"
 END = "<!-- end generated -->"
-MARKERS = ("browser", "mqtt", "slow", "fuzz")
-QUICK = "not browser and not mqtt and not slow"
+MARKERS = ("browser", "mqtt", "slow", "fuzz", "speech", "physics", "matrix")
 PICK = ("pick", "red_cube", "--to", "box")
 PARSE = ("parse", "pick the red cube", "--scene", "kitchen")
 TIMES_HEADER = "| tier | command | took | run on | machine |"
@@ -43,7 +42,7 @@ marks = [{m.name for m in item.iter_markers()} for item in c.items]
 counts = {"total": len(marks)}
 for name in MARKERS:
     counts[name] = sum(name in m for m in marks)
-counts["quick"] = sum(not m & {"browser", "mqtt", "slow"} for m in marks)
+counts["fast"] = sum("fast" in m for m in marks)
 print("COUNTS " + json.dumps(counts))
 """.replace("MARKERS", repr(MARKERS))
 
@@ -123,8 +122,8 @@ def render(
     return "\n".join(
         [
             BEGIN,
-            f"**{counts['total']:,} tests** (`pytest --collect-only -q`): {per_marker}; "
-            f'the quick tier (`-m "{QUICK}"`) is {counts["quick"]:,} of them.',
+            f"**{counts['total']:,} tests** (`pytest --collect-only -q`); the fast tier "
+            f"(`-m fast`) is {counts['fast']:,} of them. By marker: {per_marker}.",
             "",
             "How long the tiers took, typed in by whoever ran them (times depend on the machine",
             "and its load; the script keeps these rows):",

@@ -50,7 +50,7 @@ def test_the_sample_pick_is_what_pick_prints(pick):
 
 def test_the_tier_times_are_typed_with_date_and_machine():
     rows = figures.typed_times(BLOCK)
-    assert {r.split("|")[1].strip() for r in rows} >= {"whole suite", "quick"}
+    assert {r.split("|")[1].strip() for r in rows} >= {"whole suite", "fast"}
     for row in rows:
         cells = [c.strip() for c in row.strip("|").split("|")]
         assert len(cells) == 5 and all(cells), row
