@@ -12,7 +12,9 @@ from typing import TYPE_CHECKING, Any
 from studio.dialogue import replies
 
 if TYPE_CHECKING:
-    from studio.engine.session import Session
+    from studio.dialogue.teaching import Teaching
+    from studio.dialogue.transcript import Transcript
+    from studio.scene import Scene
 
 #: what an import or reset during an execution says, before its own reply
 RUN_STOPPED = "Stopped: {what} came while the robot was executing (from this tab or another)."
@@ -21,20 +23,20 @@ RUN_STOPPED = "Stopped: {what} came while the robot was executing (from this tab
 class Narration:
     """The executor's news, worded by the dialogue and put in the session's transcript."""
 
-    def __init__(self, session: Session) -> None:
-        self._s = session
+    def __init__(self, scene: Scene, log: Transcript, teaching: Teaching) -> None:
+        self._scene, self._log, self._teaching = scene, log, teaching
 
     def say(self, text: str) -> None:
-        self._s.log.say(text)
+        self._log.say(text)
 
     def changed(self) -> None:
-        self._s.log.changed()
+        self._log.changed()
 
     def describe(self, twin: str) -> str:
-        return replies.describe(self._s.scene, twin)
+        return replies.describe(self._scene, twin)
 
     def next_question(self) -> str:
-        return self._s.teaching.next_question()
+        return self._teaching.next_question()
 
     def recovered(self, effects: tuple[Any, ...]) -> None:
-        self._s.teaching.react(effects)
+        self._teaching.react(effects)

@@ -105,7 +105,12 @@ class Session(SessionReadout):
         self.builder = ParameterBuilder(scene, self.language, self.where)
         self.teaching = Teaching(scene, self.log, self.where, self._hover, lambda: self.clock)
         self.executor = Executor(
-            scene, cell, self.teaching.machine, Narration(self), self.where, ghost_cell
+            scene,
+            cell,
+            self.teaching.machine,
+            Narration(scene, self.log, self.teaching),
+            self.where,
+            ghost_cell,
         )
         self.program = ProgramTeaching(scene, self.teaching, self.log)
         actions = EngineActions(

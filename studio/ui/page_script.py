@@ -63,4 +63,7 @@ parent.setTimeout(function retry(tries) {{
 </script>"""
 
 #: the hidden frame that runs :data:`SCRIPT` in the page
-FRAME = f'<iframe srcdoc="{html.escape(SCRIPT, quote=True)}" style="display:none"></iframe>'
+FRAME = (
+    f'<iframe data-studio="page-script" srcdoc="{html.escape(SCRIPT, quote=True)}" '
+    'style="display:none"></iframe>'
+)

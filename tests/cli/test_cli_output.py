@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+from studio.motion.kernels import NOTICE
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -32,6 +34,12 @@ def studio(
     )
 
 
+def _without_first_run_notice(stderr: str) -> str:
+    """stderr less the one progress line a cold numba cache prints (issue 24: the first run
+    says what it is doing; tests/cli/test_first_run.py checks that line)."""
+    return "".join(line for line in stderr.splitlines(True) if not line.startswith(NOTICE))
+
+
 def test_pick_help_is_only_argparse_help() -> None:
     proc = studio("pick", "--help")
     assert proc.returncode == 0
@@ -44,7 +52,7 @@ def test_pick_prints_one_json_line_and_nothing_on_stderr() -> None:
     """pybullet is imported here, and its build-time line must not show on either stream."""
     proc = studio("pick", "red_cube", "--to", "box")
     assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""
+    assert _without_first_run_notice(proc.stderr) == ""
     lines = proc.stdout.splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["status"] == "success"
 

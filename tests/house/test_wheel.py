@@ -21,6 +21,8 @@ from pathlib import Path
 
 import pytest
 
+from studio.motion.kernels import NOTICE
+
 pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[2]
@@ -102,7 +104,8 @@ def test_the_venv_runs_its_own_installed_copy(installed: dict[str, Path]) -> Non
 def test_pick(installed: dict[str, Path]) -> None:
     proc = in_venv(installed, "pick", "red_cube", "--to", "box")
     assert json.loads(proc.stdout)["status"] == "success"
-    assert proc.stderr == ""
+    # nothing on stderr but, on a cold numba cache, the one line saying it prepares the kernels
+    assert all(line.startswith(NOTICE) for line in proc.stderr.splitlines()), proc.stderr
 
 
 def test_parse_a_shipped_scene_by_name(installed: dict[str, Path]) -> None:
