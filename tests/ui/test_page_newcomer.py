@@ -1,16 +1,14 @@
 """The page's rough edges a newcomer met (issue 24), in Debian's Chromium through Playwright.
 
 Outcomes are asserted from the server's state and from what the page shows; screenshots
-go to ``artifacts/`` (copies in /work/notes/screens/ when that folder exists).
+go to ``artifacts/``.
 """
 
 from __future__ import annotations
 
 import itertools
 import re
-import shutil
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,16 +26,14 @@ from playwright.sync_api import expect
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
-SCREENS = Path("/work/notes/screens")
 #: a viser label in screen mode: a 12 CSS px em times its font_screen_scale (0.7), about
 #: 0.62 em a character, 1.6 em tall with its background (viser's LabelRenderer)
 EM = 12 * 0.7
 
 
 def shot(page, name: str) -> None:
-    path = screenshot(page, name)
-    if SCREENS.is_dir():
-        shutil.copy(path, SCREENS / path.name)
+    """A screenshot into ``artifacts/`` (kept for a person to look at; nothing asserts it)."""
+    screenshot(page, name)
 
 
 def label_box(client, canvas, text: str, xyz) -> tuple[float, float, float, float]:
