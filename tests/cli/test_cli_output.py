@@ -14,24 +14,16 @@ import sys
 from pathlib import Path
 
 import pytest
+from command import subprocess_studio
 
 from studio.motion.kernels import NOTICE
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def studio(
-    *argv: str, cwd: Path | None = None, timeout: float = 120
-) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
-    return subprocess.run(
-        [sys.executable, "-m", "studio.cli", *argv],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=env,
-        timeout=timeout,
-    )
+def studio(*argv: str, cwd: Path | None = None, timeout: float = 120):
+    """As a person runs it: its own process, so what C libraries print is seen too."""
+    return subprocess_studio(*argv, cwd=cwd, timeout=timeout)
 
 
 def _without_first_run_notice(stderr: str) -> str:
@@ -127,7 +119,6 @@ def test_argparse_usage_errors_name_the_subcommand() -> None:
 
 def test_serve_on_the_kinematic_arm_starts_without_pybullet(tmp_path) -> None:
     """``studio serve --robot kinematic``: the studio for weak machines loads no physics."""
-    import os
     import select
 
     env = {**os.environ, "TEACHIN_CACHE": str(tmp_path)}
