@@ -11,7 +11,9 @@ tier stays at least :data:`FAST_TIER_MINIMUM` tests.
 from __future__ import annotations
 
 import json
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -19,6 +21,9 @@ import pytest
 from studio.scene import Scene, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+# The MQTT robot's ledger of executed commands (studio/remote/ledger.py) goes to a folder of
+# this test run, never to the user's ~/.local/state, for every test and the processes it starts.
+os.environ.setdefault("TEACHIN_STATE", tempfile.mkdtemp(prefix="teachin-state-"))
 # A test module may use another's helpers by its (unique) name, wherever in tests/ it lives.
 sys.path[1:1] = [
     str(d) for d in sorted(Path(__file__).parent.iterdir()) if d.is_dir() and d.name != "data"

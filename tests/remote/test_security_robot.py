@@ -220,9 +220,8 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
         assert sent > 5000, flood.stderr
         gaps = [b - a for a, b in zip(states, states[1:], strict=False) if start <= a <= end]
         # a studio marks a robot offline after STATE_SILENCE (2 s) without a state: the flood
-        # made it 10 s; three quarters of that silence is the bar (a loaded 2-core machine
-        # adds pauses of its own)
-        assert gaps and max(gaps) < 0.75 * STATE_SILENCE, (
+        # made it 10 s; the bar is that silence itself (what a studio acts on), not a speed
+        assert gaps and max(gaps) < STATE_SILENCE, (
             max(gaps, default=None),
             len(states),
             sent,
