@@ -30,6 +30,13 @@ log = logging.getLogger("studio.remote")
 Handler = Callable[[str, str, dict[str, Any]], None]
 KEEPALIVE = 5  # seconds; the broker sends the last will after 1.5 x this of silence
 RECONNECT_MIN, RECONNECT_MAX = 0.2, 2.0  # seconds between reconnection attempts
+#: paho's window of QoS 1 messages awaiting their PUBACK; 0 is no window. With paho's
+#: default of 20, a flood of commands (60,000 in 5 s on 2 busy cores) left a few of the
+#: robot's results without a processed PUBACK; once 20 were, every later result queued
+#: behind them for good while the QoS 0 state still flowed (reproduced 5 runs in 5 under
+#: load; none with no window). Results are few (the command budget bounds them), so
+#: nothing is gained by a window, and an answer must never wait on a lost acknowledgement.
+INFLIGHT_WINDOW = 0
 
 
 ENV_USERNAME = "TEACHIN_MQTT_USERNAME"
@@ -129,6 +136,7 @@ class Link:
         )
         will = encode(self._presence("CONNECTIONBROKEN"), 0)
         c.will_set(self._presence_topic, will, qos=1, retain=True)
+        c.max_inflight_messages_set(INFLIGHT_WINDOW)
         # paho-mqtt 2 annotates the delays as int; they are used as float seconds
         c.reconnect_delay_set(RECONNECT_MIN, RECONNECT_MAX)  # type: ignore[arg-type]
         c.on_connect, c.on_disconnect = self._on_connect, self._on_disconnect
