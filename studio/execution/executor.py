@@ -56,13 +56,9 @@ class Executor:
         where: WorldQueries,
         ghost_cell: CellFactory,
     ) -> None:
-        self.scene, self.cell, self.machine, self.log, self.where = (
-            scene,
-            cell,
-            machine,
-            narrator,
-            where,
-        )
+        self.scene, self.cell, self.machine, self.where = scene, cell, machine, where
+        #: who words what the execution has to say (the engine's transcript): never the dialogue
+        self.narrator = narrator
         #: builds the ideal arm a preview runs on (handed in: the engine imports no back end)
         self.ghost_cell = ghost_cell
         self.execution: Execution | None = None
@@ -81,13 +77,13 @@ class Executor:
     def start(self) -> None:
         state = self.machine.state
         if self.execution is not None:
-            self.log.say("I'm already on it.")
+            self.narrator.say("I'm already on it.")
             return
         if state.candidate is not None:
-            self.log.say("First, please answer: " + self.log.next_question())
+            self.narrator.say("First, please answer: " + self.narrator.next_question())
             return
         if not model.ready(state):
-            self.log.say("I can't start yet. " + self.log.next_question())
+            self.narrator.say("I can't start yet. " + self.narrator.next_question())
             return
         task = pick_place_of(state, self.cell.world)
         warning = self._fit_warning(task)
@@ -97,11 +93,11 @@ class Executor:
         resuming = self.cell.gripper.state().held == task.object
         self.execution.start()
         if resuming:
-            self.log.say(
-                warning + f"I'm still holding {self.log.describe(task.object)}; carrying on."
+            self.narrator.say(
+                warning + f"I'm still holding {self.narrator.describe(task.object)}; carrying on."
             )
         else:
-            self.log.say(warning + self.execution.note + "Executing.")
+            self.narrator.say(warning + self.execution.note + "Executing.")
 
     def _execution_of(self, task: PickPlace) -> Execution:
         """The previewed run when the task is the one previewed, else a fresh one."""
@@ -116,20 +112,20 @@ class Executor:
         """ "show me" / Preview: plan the whole task and keep it for Run; nothing moves."""
         state = self.machine.state
         if self.execution is not None:
-            self.log.say("I'm already on it.")
+            self.narrator.say("I'm already on it.")
             return
         if not model.ready(state):
-            self.log.say("I can't plan it yet. " + self.log.next_question())
+            self.narrator.say("I can't plan it yet. " + self.narrator.next_question())
             return
         task = pick_place_of(state, self.cell.world)
         pv = preview_task(self.cell, self.scene, task, self.ghost_cell)
         if pv.outcome.status != "success":
             self.preview = None
-            self.log.say(f"{pv.outcome.message[:1].upper()}{pv.outcome.message[1:]}.")
+            self.narrator.say(f"{pv.outcome.message[:1].upper()}{pv.outcome.message[1:]}.")
             return
         self.preview = pv
         how = "going round what is in the way" if pv.planned else "on the straight way"
-        self.log.say(pv.note + f"Here is how I'll do it, {how}: Run task follows this path.")
+        self.narrator.say(pv.note + f"Here is how I'll do it, {how}: Run task follows this path.")
 
     def poll(self) -> None:
         if self.execution is None:
@@ -137,7 +133,7 @@ class Executor:
         out = self.execution.poll()
         if out is not None:
             self._finished(out)
-        self.log.changed()
+        self.narrator.changed()
 
     def stop(self, message: str | None) -> None:
         self.cell.submit(Command("stop"))
@@ -145,7 +141,7 @@ class Executor:
             self.execution.abort("error", "stopped by the person")
             self._abandon("stopped by the person")
         if message:
-            self.log.say(message)
+            self.narrator.say(message)
 
     def _abandon(self, why: str) -> None:
         self.execution = None
@@ -155,25 +151,25 @@ class Executor:
     def _on_step(self, p: Param) -> None:
         """The robot carried out p: the task machine takes exactly that transition."""
         self.machine.stepped(p)
-        self.log.changed()
+        self.narrator.changed()
 
     def _finished(self, out: Outcome) -> None:
         self.execution = None
         self.outcome = out.to_json()
         if out.status == "success":
             self.machine.succeeded()
-            self.log.say(f"Done: {out.message.replace('_', ' ')}.")
-            self.log.changed()
+            self.narrator.say(f"Done: {out.message.replace('_', ' ')}.")
+            self.narrator.changed()
             return
         effects = self.machine.dropped() if out.status == "dropped" else None
         if effects is not None:
-            self.log.say(f"Oops, I dropped {self.log.describe(out.object)}.")
-            self.log.recovered(effects)
+            self.narrator.say(f"Oops, I dropped {self.narrator.describe(out.object)}.")
+            self.narrator.recovered(effects)
         else:
             if out.status != "dropped":
                 self.machine.abandoned()
-            self.log.say(f"I couldn't do it: {out.message}.")
-        self.log.changed()
+            self.narrator.say(f"I couldn't do it: {out.message}.")
+        self.narrator.changed()
 
     def _fit_warning(self, task: PickPlace) -> str:
         """Say so when the object is too big for the container (the robot still tries)."""
@@ -185,7 +181,7 @@ class Executor:
         obj, box = self.scene.twin(task.object), self.scene.twin(dest)
         if fits_in(obj, box):
             return ""
-        what, where = self.log.describe(obj.id).capitalize(), self.log.describe(dest)
+        what, where = self.narrator.describe(obj.id).capitalize(), self.narrator.describe(dest)
         return f"{what} may not fit in {where}; I'll try. "
 
     def release_and_go_home(self) -> str | None:
@@ -239,14 +235,14 @@ class Executor:
         """
         if not online and not self.offline:
             self.offline = True
-            self.log.say(
+            self.narrator.say(
                 "The robot is offline (no connection). Everything you taught is kept; "
                 "I'll carry on when it is back."
             )
-            self.log.changed()
+            self.narrator.changed()
         elif online and self.offline:
             self.offline = False
-            self.log.say("The robot is back online. " + self.log.next_question())
+            self.narrator.say("The robot is back online. " + self.narrator.next_question())
 
     def went_offline(self, why: str) -> None:
         """Stop what runs, keep every taught parameter, tell the person once."""
@@ -254,10 +250,10 @@ class Executor:
             self._abandon(f"the robot went offline ({why})")
         if not self.offline:
             self.offline = True
-            self.log.say(
+            self.narrator.say(
                 f"The robot is offline ({why}). Everything you taught is kept; I'll carry on when it is back."
             )
-        self.log.changed()
+        self.narrator.changed()
 
 
 def _same_task(a: PickPlace, b: PickPlace) -> bool:
