@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -21,13 +20,11 @@ import pytest
 from studio.scene import Scene, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
+#: fixtures shared across folders: the in-process browser studio (tests/ui, tests/urscript)
+pytest_plugins = ("ui_app",)
 # The MQTT robot's ledger of executed commands (studio/remote/ledger.py) goes to a folder of
 # this test run, never to the user's ~/.local/state, for every test and the processes it starts.
 os.environ.setdefault("TEACHIN_STATE", tempfile.mkdtemp(prefix="teachin-state-"))
-# A test module may use another's helpers by its (unique) name, wherever in tests/ it lives.
-sys.path[1:1] = [
-    str(d) for d in sorted(Path(__file__).parent.iterdir()) if d.is_dir() and d.name != "data"
-]
 
 #: The modules whose tests make the fast tier (less those that need a heavy part).
 FAST_MODULES = frozenset(

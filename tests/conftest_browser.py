@@ -197,3 +197,21 @@ def screenshot(page: Any, name: str) -> Path:
     path = ARTIFACTS / f"{name}.png"
     page.screenshot(path=str(path))
     return path
+
+
+def send(page: Any, session: Any, text: str, state: str = "Confirm") -> None:
+    """Type into Command, press Send, wait for the dialogue to reach ``state``."""
+    command_box(page).fill(text)
+    page.get_by_role("button", name="Send").click()
+    wait_until(lambda: session.dialogue_state == state, 20, f"the dialogue in {state}")
+
+
+def answer_yes_until_execute(page: Any, session: Any) -> int:
+    """Press Yes on each Confirm prompt; returns how many were answered."""
+    start = session.confirmations
+    while session.dialogue_state == "Confirm" and session.confirmations - start < 4:
+        wanted = session.confirmations + 1
+        page.get_by_role("button", name="Yes").click()
+        wait_until(lambda n=wanted: session.confirmations >= n, 20, "the Yes to arrive")
+        time.sleep(0.3)
+    return session.confirmations - start

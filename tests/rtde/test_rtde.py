@@ -14,7 +14,7 @@ import subprocess
 import sys
 
 import pytest
-from test_scripted_sessions import SESSIONS, played_as_expected
+from sessions import SESSIONS, played_as_expected
 from ur_rtde_standin import StandInController
 
 from studio.cli.run import parse_script, play

@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pytest
 from conftest_browser import (
+    answer_yes_until_execute,
     canvas_box,
     chromium,
     chromiums,
@@ -22,6 +23,7 @@ from conftest_browser import (
     project,
     running_studio,
     screenshot,
+    send,
     wait_until,
 )
 
@@ -32,29 +34,11 @@ pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 SENTENCE = "robot, could you pick this and place it inside the box"
 
 
-def send(page, session, text: str, state: str = "Confirm") -> None:
-    """Type into Command, press Send, wait for the dialogue to reach ``state``."""
-    command_box(page).fill(text)
-    page.get_by_role("button", name="Send").click()
-    wait_until(lambda: session.dialogue_state == state, 20, f"the dialogue in {state}")
-
-
 def click_twin(page, client, session, twin_id: str) -> None:
     """Click the twin's top centre in the canvas, projected with the browser's own camera."""
     twin = session.scene.twin(twin_id)
     x, y = project(client, canvas_box(page), (*twin.position[:2], twin.top_z))
     page.mouse.click(x, y)
-
-
-def answer_yes_until_execute(page, session) -> int:
-    """Press Yes on each Confirm prompt; returns how many were answered."""
-    start = session.confirmations
-    while session.dialogue_state == "Confirm" and session.confirmations - start < 4:
-        wanted = session.confirmations + 1
-        page.get_by_role("button", name="Yes").click()
-        wait_until(lambda n=wanted: session.confirmations >= n, 20, "the Yes to arrive")
-        time.sleep(0.3)
-    return session.confirmations - start
 
 
 def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():

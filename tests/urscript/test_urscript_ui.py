@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from test_ui import studio, teach_by_pointing, urdf  # noqa: F401  (fixtures)
+from ui_app import teach_by_pointing
 
 from studio.kinematic import kinematic_cell
 from studio.urscript.dry_run import DryRun
@@ -11,7 +11,7 @@ from studio.urscript.parse import parse_script
 from studio.urscript.segments import ProgramError
 
 
-def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_program(studio, scene):  # noqa: F811
+def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_program(studio, scene):
     app = studio
     app.publish()
     assert app.panels.export_urscript.disabled
@@ -29,7 +29,7 @@ def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_prog
     assert DryRun(parse_script(text), cell, scene).run().status == "success"
 
 
-def test_a_program_a_real_arm_must_not_run_is_refused_in_the_files_panel(studio, monkeypatch):  # noqa: F811
+def test_a_program_a_real_arm_must_not_run_is_refused_in_the_files_panel(studio, monkeypatch):
     app = studio
     teach_by_pointing(app)
     import studio.urscript.export as export
@@ -46,8 +46,14 @@ def test_a_program_a_real_arm_must_not_run_is_refused_in_the_files_panel(studio,
 @pytest.mark.browser
 @pytest.mark.timeout(300)
 def test_the_button_downloads_the_program_in_a_real_browser(tmp_path):
-    from conftest_browser import chromium, open_studio, running_studio, wait_until
-    from test_browser import answer_yes_until_execute, send
+    from conftest_browser import (
+        answer_yes_until_execute,
+        chromium,
+        open_studio,
+        running_studio,
+        send,
+        wait_until,
+    )
 
     with running_studio() as server, chromium() as ctx:
         page, _client = open_studio(ctx, server)
