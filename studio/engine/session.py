@@ -162,6 +162,12 @@ class Session(SessionReadout):
             return
         self._understand(heard.text, Modality.SPEECH, heard)
 
+    def unheard(self, reason: str) -> None:
+        """Audio that could not be listened to (not a WAV, too long, silent): said back in one
+        line of the transcript. Nothing else changes, the prompt and a question waiting for its
+        answer included (a muted microphone must not cancel "Did you say ...?")."""
+        self.log.log("robot", f"I didn't catch that: {_clean_text(reason)}.")
+
     def _heard_answered(self, yes: bool) -> None:
         """Yes or no to "Did you say ...?": the reading acted on, or asked for again."""
         gesture = self.listening.gesture

@@ -18,6 +18,9 @@ RATE = 16000
 #: Longest utterance accepted (seconds): a push-to-talk turn, not a lecture.
 MAX_SECONDS = 30.0
 MAX_BYTES = 8 * 1024 * 1024
+#: Audio whose loudest sample stays under this (int16 units, 1 % of full scale, -40 dBFS) is
+#: silence: a muted or absent microphone, not speech too quiet to hear.
+SILENT_PEAK = 328
 
 
 class AudioError(ValueError):
@@ -74,3 +77,10 @@ def to_16k(x: np.ndarray, rate: int, name: str = "audio") -> np.ndarray:
         t = np.arange(0, len(x) / rate, 1 / RATE)
         x = np.interp(t, np.arange(len(x)) / rate, x)
     return np.clip(np.round(x), -32768, 32767).astype(np.int16)
+
+
+def require_sound(samples: np.ndarray, name: str = "audio") -> np.ndarray:
+    """The samples, unless they are silence (a push-to-talk with the microphone muted)."""
+    if len(samples) == 0 or int(np.max(np.abs(samples.astype(np.int32)))) < SILENT_PEAK:
+        raise AudioError(f"{name} is silent (is the microphone muted?)")
+    return samples

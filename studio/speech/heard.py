@@ -39,6 +39,9 @@ class Heard:
     confidence: float  # of the whole reading, 0..1
     duration: float  # of the audio, seconds
     nbest: tuple[tuple[str, float], ...] = ()  # (text, confidence), best first
+    #: seconds between the end of the audio and the turn: the browser studio decodes a
+    #: recording after it stopped (a script's speak line is heard as its audio ends: 0)
+    late: float = 0.0
 
     @property
     def text(self) -> str:
@@ -55,7 +58,7 @@ class Heard:
             "duration": round(self.duration, 3),
             "words": [w.to_json() for w in self.words],
             "nbest": [{"text": t, "conf": round(c, 3)} for t, c in self.nbest],
-        }
+        } | ({"late": round(self.late, 3)} if self.late > 0 else {})
 
 
 def heard_from_json(data: Any) -> Heard:
@@ -71,7 +74,9 @@ def heard_from_json(data: Any) -> Heard:
         )
         words.append(Word(w["w"].lower()[:40], start, end, min(1.0, conf)))
     conf = _seconds(data.get("confidence", 0.0), "'confidence'")
-    return Heard(tuple(words), min(1.0, conf), _seconds(data.get("duration", 0.0), "'duration'"))
+    duration = _seconds(data.get("duration", 0.0), "'duration'")
+    late = _seconds(data.get("late", 0.0), "'late'")
+    return Heard(tuple(words), min(1.0, conf), duration, late=late)
 
 
 def _seconds(x: Any, what: str) -> float:

@@ -49,7 +49,9 @@ class Listening:
 
 def pointing_times(u: Understanding, heard: Heard, end: float) -> list[float]:
     """When each deictic reference of ``u`` was said, on the session clock (the audio ended at
-    ``end``): the object's pointing word first, then the destination's."""
+    ``end``, or ``heard.late`` before it): the object's pointing word first, then the
+    destination's."""
+    end -= heard.late
     start = end - heard.duration
     said = [start + t for t in heard.deictic_times()]
     obj = u.object is not None and u.object.deictic

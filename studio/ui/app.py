@@ -40,6 +40,7 @@ from studio.ui.panels import PanelModel, Panels, panel_model
 from studio.ui.path_view import PreviewView
 from studio.ui.pointing_beam import PointingBeam, ray_target
 from studio.ui.recorder import SessionRecorder
+from studio.ui.talk import SpokenTurns
 from studio.ui.view import CellView
 
 #: The file each export downloads as, after the scene's name.
@@ -212,6 +213,7 @@ class StudioApp:
         #: so a reply reaches the browsers up to one stream period sooner
         self._wake = threading.Event()
         self.inputs = InputQueue(session.lock, on_done=self._wake.set)
+        self.talk = SpokenTurns(session, self.inputs.put, self._apply, self._show_heard)
         self.stats = StreamStats()
         self._published_revision: int | None = None
         self._panels_at = 0.0
@@ -248,6 +250,7 @@ class StudioApp:
         p.import_task.on_upload(
             forward(lambda e: self.import_file(e.client, e.target.value.content))
         )
+        p.talk_upload.on_upload(forward(lambda e: self.talk.audio(e.target.value.content)))
         # viser 1.1 types scene.on_click for plain callbacks only, though it awaits coroutine
         # functions on its event loop (which keeps clicks in order).
         self.server.scene.on_click()(self._on_scene_click)  # type: ignore[arg-type]
@@ -274,6 +277,10 @@ class StudioApp:
         # so mypy sees a read-only property; the setter exists.
         self.panels.command.value = ""  # type: ignore[misc]
         self.submit("say", text)
+
+    def _show_heard(self, text: str) -> None:
+        """The words of a spoken turn in the Command box, to be corrected by typing."""
+        self.panels.command.value = text  # type: ignore[misc]  # (see send_command)
 
     def teach_pose(self, label: str) -> None:
         self.submit("teach_pose", label)
@@ -571,5 +578,6 @@ class StudioApp:
             t.join(timeout=2.0)
         self.inputs.join()
         self.inputs.close()
+        self.talk.close()
         if self.recording is not None:
             self.recording.close()

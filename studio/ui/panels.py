@@ -21,7 +21,7 @@ from viser.theme import TitlebarConfig
 
 from studio.formats.recording import MAX_LABEL
 from studio.markup import text as shown
-from studio.ui import page_script
+from studio.ui import page_script, talk
 
 if TYPE_CHECKING:
     from studio.engine.session import Session
@@ -197,6 +197,11 @@ class Panels:
                     hint="e.g. robot, could you pick this and place it inside the box",
                 )
                 self.send = gui.add_button("Send", icon=viser.Icon.SEND)
+            # push-to-talk: the frame records, the hidden upload button carries the WAV
+            self.talk = gui.add_html(talk.FRAME)
+            self.talk_upload = gui.add_upload_button(
+                "Talk audio", mime_type=talk.MIME, visible=False
+            )
             with gui.add_folder("Confirm", visible=False) as self.confirm_folder:
                 self.confirm_text = gui.add_markdown("")
                 self.yes = gui.add_button("Yes", color="green", icon=viser.Icon.CHECK)
