@@ -81,14 +81,24 @@ def running_studio(
 
 
 @contextmanager
-def chromium() -> Iterator[Any]:
-    """A fresh headless Chromium (its own profile dir), as a Playwright persistent context."""
-    with chromiums(1) as contexts:
+def chromium(extra_args: tuple[str, ...] = ()) -> Iterator[Any]:
+    """A fresh headless Chromium (its own profile dir), as a Playwright persistent context;
+    ``extra_args`` are more command-line flags (a fake microphone, say)."""
+    with chromiums(1, extra_args) as contexts:
         yield contexts[0]
 
 
+def fake_microphone(wav: Path) -> tuple[str, ...]:
+    """Chromium's flags for a microphone that plays ``wav`` (in a loop) and is always allowed."""
+    return (
+        "--use-fake-device-for-media-stream",
+        "--use-fake-ui-for-media-stream",
+        f"--use-file-for-fake-audio-capture={wav}",
+    )
+
+
 @contextmanager
-def chromiums(count: int) -> Iterator[list[Any]]:
+def chromiums(count: int, extra_args: tuple[str, ...] = ()) -> Iterator[list[Any]]:
     """``count`` separate Chromium processes (one Playwright: its sync API cannot be nested)."""
     from playwright.sync_api import sync_playwright
 
@@ -100,7 +110,7 @@ def chromiums(count: int) -> Iterator[list[Any]]:
                 profile,
                 executable_path=str(exe),
                 headless=False,
-                args=CHROMIUM_FLAGS,
+                args=[*CHROMIUM_FLAGS, *extra_args],
                 viewport=VIEWPORT,
                 accept_downloads=True,
             )

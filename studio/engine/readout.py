@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from studio.execution.executor import Executor
     from studio.execution.skill import Execution
     from studio.robot import Cell
+    from studio.speech.listening import Listening
     from studio.world.queries import WorldQueries
 
 
@@ -35,6 +36,7 @@ class SessionReadout:
     cell: Cell
     where: WorldQueries
     docs: SessionDocuments
+    listening: Listening
 
     @property
     def state(self) -> model.TaskState:
@@ -80,6 +82,11 @@ class SessionReadout:
     def highlighted(self) -> str | None:
         c = self.state.candidate
         return None if c is None else twin_of(c.value)
+
+    @property
+    def asking_heard(self) -> bool:
+        """A doubtful spoken reading waits for its yes or no ("Did you say ...?")."""
+        return self.listening.pending is not None
 
     @property
     def choices(self) -> list[str]:

@@ -57,7 +57,7 @@ def panel_model(session: Session) -> PanelModel:
     return PanelModel(
         status=status_markdown(state, session.prompt, session.execution_outcome),
         log=log_markdown(session.transcript),
-        confirm_visible=state == "Confirm",
+        confirm_visible=state == "Confirm" or session.asking_heard,
         confirm=confirm_markdown(session.prompt, session.choices, session.scene),
         task=task_markdown(
             session.docs.values_json(),

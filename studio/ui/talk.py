@@ -50,7 +50,33 @@ const doc = parent.document;
 const button = document.getElementById("talk");
 const state = document.getElementById("state");
 let rec = null, downAt = 0, ignoreUp = false;
+// the samples are taken on the audio thread (an AudioWorklet), in blocks posted to this page:
+// a busy page (software WebGL) delays the blocks but loses none, where a ScriptProcessor
+// dropped them and the recording came out garbled
+const TAP = `class Tap extends AudioWorkletProcessor {{
+  constructor() {{
+    super(); this.block = new Float32Array(4096); this.n = 0; this.on = true;
+    this.port.onmessage = () => {{
+      this.on = false; this.port.postMessage(this.block.slice(0, this.n)); this.port.postMessage(null);
+    }};
+  }}
+  process(inputs) {{
+    if (!this.on) return false;
+    const x = inputs[0][0];
+    if (x) for (let i = 0; i < x.length; i++) {{
+      this.block[this.n++] = x[i];
+      if (this.n === this.block.length) {{ this.port.postMessage(this.block); this.block = new Float32Array(4096); this.n = 0; }}
+    }}
+    return true;
+  }}
+}}
+registerProcessor("studio-tap", Tap);`;
+const tapUrl = URL.createObjectURL(new Blob([TAP], {{type: "text/javascript"}}));
 function say(text) {{ state.textContent = text; }}
+// viser 1.1 draws an upload button even when it is hidden: hide the one this frame feeds
+const hide = doc.createElement("style");
+hide.textContent = 'div:has(> input[type="file"][accept="{MIME}"]) {{ display: none; }}';
+doc.head.appendChild(hide);
 function upload(blob) {{
   const input = doc.querySelector('input[type="file"][accept="{MIME}"]');
   if (!input) {{ say("The studio page is not ready."); return; }}
@@ -87,10 +113,11 @@ async function start() {{
   }} catch (e) {{ rec = null; idle(); say("No microphone: " + e.name + "."); return; }}
   mine.ctx = new AudioContext();
   await mine.ctx.resume();
+  await mine.ctx.audioWorklet.addModule(tapUrl);
   const source = mine.ctx.createMediaStreamSource(mine.stream);
-  mine.node = mine.ctx.createScriptProcessor(4096, 1, 1);
-  mine.node.onaudioprocess = (e) => mine.chunks.push(new Float32Array(e.inputBuffer.getChannelData(0)));
-  source.connect(mine.node); mine.node.connect(mine.ctx.destination);
+  mine.node = new AudioWorkletNode(mine.ctx, "studio-tap");
+  mine.node.port.onmessage = (e) => mine.chunks.push(e.data);
+  source.connect(mine.node); mine.node.connect(mine.ctx.destination);  // silent: no output
   mine.ready = true;
   mine.timer = setTimeout(() => {{ if (rec === mine) stop(); }}, {MAX_TALK_SECONDS * 1000});
   say("");
@@ -102,11 +129,17 @@ function stop() {{
   if (!mine) return;
   if (!mine.ready) {{ mine.stopWanted = true; return; }}
   rec = null; idle(); clearTimeout(mine.timer);
-  mine.node.disconnect(); mine.stream.getTracks().forEach((t) => t.stop());
-  const rate = mine.ctx.sampleRate;
-  mine.ctx.close();
-  say("Sent.");
-  upload(wav(mine.chunks, rate));
+  mine.stream.getTracks().forEach((t) => t.stop());
+  say("Sending…");
+  mine.node.port.onmessage = (e) => {{  // the blocks still on their way, then null: the end
+    if (e.data !== null) {{ mine.chunks.push(e.data); return; }}
+    mine.node.disconnect();
+    const rate = mine.ctx.sampleRate;
+    mine.ctx.close();
+    say("Sent.");
+    upload(wav(mine.chunks, rate));
+  }};
+  mine.node.port.postMessage("stop");
 }}
 button.addEventListener("pointerdown", () => {{
   if (rec) {{ ignoreUp = true; stop(); return; }}
