@@ -58,7 +58,10 @@ def panel_model(session: Session) -> PanelModel:
         status=status_markdown(state, session.prompt, session.execution_outcome),
         log=log_markdown(session.transcript),
         confirm_visible=state == "Confirm" or session.asking_heard,
-        confirm=confirm_markdown(session.prompt, session.choices, session.scene),
+        # "Did you say ...?" is about the words: no candidates under it
+        confirm=confirm_markdown(
+            session.prompt, [] if session.asking_heard else session.choices, session.scene
+        ),
         task=task_markdown(
             session.docs.values_json(),
             session.docs.provenance_json(),

@@ -10,7 +10,8 @@ from __future__ import annotations
 import pytest
 from cells import new_session, robot_lines, settle
 
-from studio.speech.heard import Heard, Word
+from studio.speech.heard import Heard, Word, heard_from_json
+from studio.speech.listening import pointing_times
 from studio.task.model import Param
 
 
@@ -56,6 +57,18 @@ def test_the_same_words_typed_fuse_by_the_utterance(session):
     session.say("robot could you please pick up this cube")
     settle(session)
     assert session.highlighted == "blue_cube"
+
+
+def test_a_reading_heard_late_counts_its_words_back_from_when_the_audio_ended(session):
+    """The browser decodes a recording after it stopped: ``late`` places the words from the
+    end of the audio, not from when the reading arrived. A 4 s utterance with "this" 3 s in,
+    arriving at t = 7.5 but 2.5 s late: "this" was said at t = 4.0, not 6.5."""
+    reading = heard(PICK_THIS_LATE, 4.0)
+    u = session.language.understand_moves(reading.text, session.where.positions())[0]
+    late = Heard(reading.words, reading.confidence, reading.duration, late=2.5)
+    assert pointing_times(u, reading, 7.5) == pytest.approx([6.5])
+    assert pointing_times(u, late, 7.5) == pytest.approx([4.0])
+    assert heard_from_json(late.to_json()).late == 2.5  # a recording replays it as heard
 
 
 def test_a_gesture_far_from_the_end_but_near_this_is_still_fused(session):

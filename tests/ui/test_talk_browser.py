@@ -36,8 +36,9 @@ pytestmark = [pytest.mark.browser, pytest.mark.speech, pytest.mark.timeout(300)]
 SENTENCE = "robot could you pick this and place it inside the box"
 VOICE = ("en-us", 130)
 #: seconds of silence after the sentence: the fake microphone loops the file, and the Talk
-#: button is released inside this tail, before the sentence starts again
-TAIL = 1.5
+#: button is released in this tail, a second after the sentence, before it starts again (a
+#: busy page can take seconds to take the click)
+TAIL = 6.0
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +105,7 @@ def test_the_papers_sentence_spoken_with_a_click_on_this_teaches_as_its_typed_tw
         s = studio.session
         # "this" is said about 1.7 s in: the click on the red cube is made while it is said
         point = (1.7, lambda: click_twin(page, client, s, "red_cube"))
-        talk(page, seconds - TAIL / 2, during=point)
+        talk(page, seconds - TAIL + 1.0, during=point)
         turn = wait_until(lambda: next((t for t in s.transcript if t.spoken), None), 90, "speech")
         heard = turn.spoken
         assert "this" in heard["text"].split() and heard["late"] > 0, heard
@@ -116,7 +117,6 @@ def test_the_papers_sentence_spoken_with_a_click_on_this_teaches_as_its_typed_tw
         wait_until(lambda: s.execution is not None or s.execution_outcome, 30, "the run")
         assert s.docs.params_json() == typed_twin()
         assert s.docs.params_json()["object"] == "red_cube"
-        print(s.docs.provenance_json())
 
 
 def test_a_silent_microphone_is_not_heard_and_changes_nothing(voice):
