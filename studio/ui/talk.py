@@ -192,20 +192,23 @@ class SpokenTurns:
         self.session = session
         self._submit, self._apply, self._show = submit, apply, show
         self._jobs: queue.Queue[tuple[bytes, float] | None] = queue.Queue()
-        self._idle = threading.Event()
-        self._idle.set()
+        #: recordings arrived and not yet heard (their reading applied), and its guard
+        self._pending = 0
+        self._settled = threading.Condition()
         self._thread = threading.Thread(target=self._work, name="studio-speech", daemon=True)
         self._thread.start()
 
     def audio(self, content: bytes) -> None:
         """A recording arrived (viser's event loop): its end is read off the session clock in
         input order, then it is decoded off the viser thread."""
-        self._idle.clear()
+        with self._settled:
+            self._pending += 1
         self._submit(lambda: self._jobs.put((content, self.session.clock)))
 
     def join(self, timeout: float = 120.0) -> bool:
-        """Wait until every recording so far has been decoded and handed on (tests)."""
-        return self._idle.wait(timeout)
+        """Wait until every recording so far has been heard by the session (tests)."""
+        with self._settled:
+            return self._settled.wait_for(lambda: self._pending == 0, timeout)
 
     def close(self) -> None:
         self._jobs.put(None)
@@ -222,8 +225,12 @@ class SpokenTurns:
                 self._submit(lambda: self.session.unheard("the recogniser failed on it"))
             else:
                 self._submit(lambda h=heard, e=end: self._hear(h, e))
-            if self._jobs.empty():
-                self._submit(self._idle.set)
+            self._submit(self._heard_one)
+
+    def _heard_one(self) -> None:
+        with self._settled:
+            self._pending -= 1
+            self._settled.notify_all()
 
     def _decode(self, content: bytes) -> Heard:
         samples = require_sound(wav_samples(content, "the recording"), "the recording")
