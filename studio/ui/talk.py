@@ -27,6 +27,7 @@ import threading
 import traceback
 from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 from studio.formats.script import Event
@@ -219,12 +220,12 @@ class SpokenTurns:
             try:
                 heard = self._decode(content)
             except AudioError as exc:
-                self._submit(lambda reason=str(exc): self.session.unheard(reason))
+                self._submit(partial(self.session.unheard, str(exc)))
             except Exception:  # noqa: BLE001 - a recogniser failure must not stop the studio
                 log.error("decoding a recording failed:\n%s", traceback.format_exc())
                 self._submit(lambda: self.session.unheard("the recogniser failed on it"))
             else:
-                self._submit(lambda h=heard, e=end: self._hear(h, e))
+                self._submit(partial(self._hear, heard, end))
             self._submit(self._heard_one)
 
     def _heard_one(self) -> None:

@@ -46,9 +46,7 @@ def studio():
     ],
     ids=["empty", "not-a-wav", "too-long", "too-short", "silent"],
 )
-def test_a_recording_that_cannot_be_heard_is_one_line_and_changes_nothing(
-    studio, content, reason
-):
+def test_a_recording_that_cannot_be_heard_is_one_line_and_changes_nothing(studio, content, reason):
     app, s = studio.app, studio.session
     with s.lock:  # a doubtful reading waits for its yes: a bad recording must not drop it
         s.hear(Heard((Word("go", 0.1, 0.4, 0.3),), 0.3, 0.5))
