@@ -132,8 +132,10 @@ def test_payloads_in_every_text_field_run_no_script_and_hide_no_control():
         studio.app.settle()
         time.sleep(2.0)  # an iframe's script, had it been made, runs within milliseconds
         assert page.evaluate("window.pwned") is None
-        # the studio's own hidden page script is the one frame (studio/ui/page_script.py)
-        assert page.locator("iframe:not([data-studio='page-script'])").count() == 0
+        # the studio's own frames are the only ones: its hidden page script
+        # (studio/ui/page_script.py) and its Talk button (studio/ui/talk.py)
+        own = ":not([data-studio='page-script']):not([data-studio='talk'])"
+        assert page.locator(f"iframe{own}").count() == 0
         assert page.locator("style", has_text="display: none").count() == 0
         for name in ("Stop", "Run task", "Send", "Yes", "No"):
             assert page.get_by_role("button", name=name).is_visible(), name
