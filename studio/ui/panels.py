@@ -21,7 +21,7 @@ from viser.theme import TitlebarConfig
 
 from studio.formats.recording import MAX_LABEL
 from studio.markup import text as shown
-from studio.ui import page_script
+from studio.ui import page_script, talk
 
 if TYPE_CHECKING:
     from studio.engine.session import Session
@@ -57,8 +57,11 @@ def panel_model(session: Session) -> PanelModel:
     return PanelModel(
         status=status_markdown(state, session.prompt, session.execution_outcome),
         log=log_markdown(session.transcript),
-        confirm_visible=state == "Confirm",
-        confirm=confirm_markdown(session.prompt, session.choices, session.scene),
+        confirm_visible=state == "Confirm" or session.asking_heard,
+        # "Did you say ...?" is about the words: no candidates under it
+        confirm=confirm_markdown(
+            session.prompt, [] if session.asking_heard else session.choices, session.scene
+        ),
         task=task_markdown(
             session.docs.values_json(),
             session.docs.provenance_json(),
@@ -197,6 +200,11 @@ class Panels:
                     hint="e.g. robot, could you pick this and place it inside the box",
                 )
                 self.send = gui.add_button("Send", icon=viser.Icon.SEND)
+            # push-to-talk: the frame records, the hidden upload button carries the WAV
+            self.talk = gui.add_html(talk.FRAME)
+            self.talk_upload = gui.add_upload_button(
+                "Talk audio", mime_type=talk.MIME, visible=False
+            )
             with gui.add_folder("Confirm", visible=False) as self.confirm_folder:
                 self.confirm_text = gui.add_markdown("")
                 self.yes = gui.add_button("Yes", color="green", icon=viser.Icon.CHECK)
