@@ -175,8 +175,15 @@ def dismiss_software_webgl_notice(page: Any, timeout_s: float = 8.0) -> bool:
         notice.first.wait_for(timeout=timeout_s * 1000)
     except Exception:  # noqa: BLE001 - no notice shown in this browser
         return False
-    notice.first.locator("button").first.click()
-    return True
+    # the notice may re-render (another notice arrives, an upload's) and detach its button
+    # mid-click: retry briefly until it is gone rather than wait out Playwright's 30 s
+    deadline = time.monotonic() + timeout_s
+    while notice.count() and time.monotonic() < deadline:
+        try:
+            notice.first.locator("button").first.click(timeout=2000)
+        except Exception:  # noqa: BLE001 - detached or gone; look again
+            time.sleep(0.2)
+    return notice.count() == 0
 
 
 def command_box(page: Any) -> Any:
@@ -225,3 +232,10 @@ def answer_yes_until_execute(page: Any, session: Any) -> int:
         wait_until(lambda n=wanted: session.confirmations >= n, 20, "the Yes to arrive")
         time.sleep(0.3)
     return session.confirmations - start
+
+
+def click_twin(page: Any, client: viser.ClientHandle, session: Any, twin_id: str) -> None:
+    """Click the twin's top centre in the canvas, projected with the browser's own camera."""
+    twin = session.scene.twin(twin_id)
+    x, y = project(client, canvas_box(page), (*twin.position[:2], twin.top_z))
+    page.mouse.click(x, y)

@@ -18,6 +18,7 @@ from conftest_browser import (
     canvas_box,
     chromium,
     chromiums,
+    click_twin,
     command_box,
     open_studio,
     project,
@@ -32,13 +33,6 @@ from studio.formats.taskfile import task_from_json
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
 SENTENCE = "robot, could you pick this and place it inside the box"
-
-
-def click_twin(page, client, session, twin_id: str) -> None:
-    """Click the twin's top centre in the canvas, projected with the browser's own camera."""
-    twin = session.scene.twin(twin_id)
-    x, y = project(client, canvas_box(page), (*twin.position[:2], twin.top_z))
-    page.mouse.click(x, y)
 
 
 def test_teach_by_pointing_and_run_puts_the_red_cube_in_the_box():

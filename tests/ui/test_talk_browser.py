@@ -19,6 +19,7 @@ import pytest
 from cells import new_session
 from conftest_browser import (
     chromium,
+    click_twin,
     command_box,
     fake_microphone,
     open_studio,
@@ -27,7 +28,6 @@ from conftest_browser import (
     wait_until,
 )
 from speech_corpus import ToolMissing, require_tools, speak
-from test_browser import click_twin
 
 from studio.scene import load_scene
 
