@@ -34,7 +34,7 @@ FAST_MODULES = frozenset(
         "test_layers", "test_logical_form", "test_nlu_real_corpus", "test_nlu_sets", "test_phenomena",
         "test_relations", "test_pointing", "test_program", "test_readme",
         "test_robustness_numbers", "test_robustness_paths", "test_robustness_sessions",
-        "test_scene", "test_scripted_sessions", "test_session", "test_statechart",
+        "test_scene", "test_scripted_sessions", "test_session", "test_sizes", "test_statechart",
         "test_step_clock", "test_storage", "test_task_machine", "test_task_model",
         "test_taskfile", "test_timing", "test_collision_check", "test_urscript_attacks",
         "test_parse_reply", "test_reset_scene", "test_pose_labels", "test_export_force",

@@ -38,6 +38,7 @@ from studio.dialogue.params import ParameterBuilder
 from studio.dialogue.program_teaching import ProgramTeaching
 from studio.dialogue.teaching import Teaching
 from studio.dialogue.transcript import Transcript, Turn
+from studio.engine import events
 from studio.engine.documents import SessionDocuments
 from studio.engine.narration import RUN_STOPPED, Narration
 from studio.engine.readout import SessionReadout
@@ -51,7 +52,7 @@ from studio.motion.planner import the
 from studio.pose import Pose
 from studio.robot import Cell, RobotUnavailable
 from studio.scene import Scene
-from studio.speech.heard import Heard, heard_from_json
+from studio.speech.heard import Heard
 from studio.speech.listening import Listening, pointing_times
 from studio.task import model
 from studio.task.model import Param
@@ -320,45 +321,9 @@ class Session(SessionReadout):
         )
 
     def apply(self, ev: Event) -> str | None:
-        """One script (or recording) event: the same call the browser's input makes.
-
-        Returns why it changed nothing, for the inputs that can fail that way (a
-        task file that does not load, a pose out of reach). ``mode`` and ``label``
-        lines only annotate a recording (the page switched mode, a participant
-        label was typed): they change nothing here.
-        """
-        kind, v = ev.kind, ev.value
-        if kind == "import":
-            try:
-                self.import_task_text(v)
-            except TaskFileError as exc:
-                return str(exc)
-        elif kind == "guide":
-            return self.guide(v)
-        elif kind == "say":
-            self.say(v)
-        elif kind == "speak":
-            try:
-                self.hear(heard_from_json(ev.heard))
-            except ValueError as exc:
-                return f"{v}: {exc}"
-        elif kind == "point":
-            self.point(v)
-        elif kind == "confirm":
-            self.confirm(v)
-        elif kind == "wait":
-            self.advance(float(v))
-        elif kind == "teach_pose":
-            self.teach_current_pose(v)
-        elif kind == "press":
-            {
-                "run": self.run_task,
-                "stop": self.stop,
-                "reset": self.reset,
-                "reset_scene": self.reset_scene,
-                "preview": self.show_plan,
-            }[v]()
-        return None
+        """One script (or recording) event: the same call the browser's input makes; why it
+        changed nothing, for inputs that can fail that way (:func:`studio.engine.events.apply`)."""
+        return events.apply(self, ev)
 
     @_robot_guard
     def advance(self, seconds: float) -> None:

@@ -15,9 +15,7 @@ session's job.
 from __future__ import annotations
 
 import asyncio
-import json
 import logging
-import queue
 import threading
 import time
 import traceback
@@ -25,7 +23,7 @@ from collections import deque
 from collections.abc import Callable, Coroutine
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import viser
@@ -35,16 +33,16 @@ from studio.formats.recording import Recorder
 from studio.formats.script import Event
 from studio.pose import Pose
 from studio.robot import RobotState
+from studio.ui.autosaving import Autosave
+from studio.ui.files import FileTransfers
 from studio.ui.gizmo import GuidedArmGizmo
+from studio.ui.inputs import InputQueue
 from studio.ui.panels import PanelModel, Panels, panel_model
 from studio.ui.path_view import PreviewView
 from studio.ui.pointing_beam import PointingBeam, ray_target
 from studio.ui.recorder import SessionRecorder
 from studio.ui.talk import SpokenTurns
 from studio.ui.view import CellView
-
-#: The file each export downloads as, after the scene's name.
-EXPORT_NAMES = {"task": "task.json", "statechart": "statechart.json", "urscript": "task.script"}
 
 if TYPE_CHECKING:
     from studio.engine.session import Session
@@ -55,46 +53,10 @@ CLOCK_HZ = 60.0
 STREAM_HZ = 40.0
 #: A stalled loop (a busy machine) never makes the simulation jump more than this.
 MAX_STEP_S = 0.1
-NOTIFY_SECONDS = 6.0
-NotifyColor = Literal["red", "yellow", "blue"]
 #: While only the progress changes (an execution), the panels refresh at most this often.
 PANEL_HZ = 5.0
 #: Twins move only under physics; read all their poses this often, or every tick while one is held.
 TWIN_POLL_HZ = 10.0
-
-
-class InputQueue:
-    """Session inputs in arrival order, executed one at a time by a single worker thread."""
-
-    def __init__(self, lock: threading.RLock, on_done: Callable[[], None] | None = None) -> None:
-        self._lock = lock
-        self._on_done = on_done
-        self._queue: queue.Queue[Callable[[], object] | None] = queue.Queue()
-        self._thread = threading.Thread(target=self._work, name="studio-inputs", daemon=True)
-        self._thread.start()
-
-    def put(self, action: Callable[[], object]) -> None:
-        self._queue.put(action)
-
-    def join(self) -> None:
-        """Wait until every input queued so far has reached the session (tests, benches)."""
-        self._queue.join()
-
-    def close(self) -> None:
-        self._queue.put(None)
-
-    def _work(self) -> None:
-        while (action := self._queue.get()) is not None:
-            try:
-                with self._lock:
-                    action()
-            except Exception:  # noqa: BLE001 - one bad input must not stop the studio
-                log.error("input failed:\n%s", traceback.format_exc())
-            finally:
-                self._queue.task_done()
-            if self._on_done is not None:
-                self._on_done()
-        self._queue.task_done()
 
 
 @dataclass
@@ -120,68 +82,6 @@ class StreamStats:
     twin_updates: int = 0
     panel_updates: int = 0
     update_times: deque[float] = field(default_factory=lambda: deque(maxlen=4096))
-
-
-class Autosave:
-    """Write the taught task to ``path`` whenever what was taught changed (atomically, by the session).
-
-    It starts from what the session holds when the studio opens (empty, or resumed
-    from this very file), so opening the studio writes nothing: a restart never
-    replaces a taught task with an empty session. A write that fails (folder gone,
-    disk full) is reported once through ``report`` and retried every
-    :attr:`RETRY_S` seconds; the studio goes on serving and the teaching stays in
-    memory until a write succeeds.
-    """
-
-    RETRY_S = 2.0
-
-    def __init__(
-        self, path: Path, session: Session, report: Callable[[str], None] = log.warning
-    ) -> None:
-        self.path = Path(path)
-        self.report = report
-        self._last: str | None = self._key(session)
-        #: why the last write failed (None: the file holds the session's teaching)
-        self.failure: str | None = None
-        self._retry_at = 0.0
-
-    @staticmethod
-    def _key(session: Session) -> str:
-        return json.dumps(
-            [
-                session.docs.params_json(),
-                session.docs.provenance_json(),
-                len(session.completed_tasks),
-            ],
-            sort_keys=True,
-            default=str,
-        )
-
-    @property
-    def pending(self) -> bool:
-        """A failed write waits to be retried."""
-        return self.failure is not None
-
-    def maybe_save(self, session: Session) -> bool:
-        key = self._key(session)
-        if key == self._last or time.monotonic() < self._retry_at:
-            return False
-        try:
-            session.save_autosave(self.path)
-        except OSError as exc:
-            if self.failure is None:
-                self.report(
-                    f"cannot autosave to {self.path} ({exc.strerror or exc}); the taught task "
-                    f"is kept in memory and saving is retried every {self.RETRY_S:g} s"
-                )
-            self.failure = str(exc)
-            self._retry_at = time.monotonic() + self.RETRY_S
-            return False
-        if self.failure is not None:
-            self.report(f"autosaving to {self.path} works again")
-        self.failure = None
-        self._last = key
-        return True
 
 
 class StudioApp:
@@ -214,6 +114,9 @@ class StudioApp:
         self._wake = threading.Event()
         self.inputs = InputQueue(session.lock, on_done=self._wake.set)
         self.talk = SpokenTurns(session, self.inputs.put, self._apply, self._show_heard)
+        self.files = FileTransfers(
+            session, server, self.panels, self.inputs.put, self._apply, self.recording
+        )
         self.stats = StreamStats()
         self._published_revision: int | None = None
         self._panels_at = 0.0
@@ -240,15 +143,15 @@ class StudioApp:
         p.stop.on_click(forward(lambda e: self.submit("press", "stop")))
         p.reset.on_click(forward(lambda e: self.submit("press", "reset")))
         p.reset_scene.on_click(forward(lambda e: self.submit("press", "reset_scene")))
-        p.download_recording.on_click(forward(lambda e: self.download_recording(e.client)))
+        p.download_recording.on_click(forward(lambda e: self.files.download_recording(e.client)))
         p.labels_form.on_submit(forward(lambda e: self.submit_labels()))
         p.save_labels.on_click(forward(lambda e: self.submit_labels()))
         p.teach_pose.on_click(forward(lambda e: self.teach_pose(e.target.value)))
-        p.export_task.on_click(forward(lambda e: self.download(e.client, "task")))
-        p.export_chart.on_click(forward(lambda e: self.download(e.client, "statechart")))
-        p.export_urscript.on_click(forward(lambda e: self.download(e.client, "urscript")))
+        p.export_task.on_click(forward(lambda e: self.files.download(e.client, "task")))
+        p.export_chart.on_click(forward(lambda e: self.files.download(e.client, "statechart")))
+        p.export_urscript.on_click(forward(lambda e: self.files.download(e.client, "urscript")))
         p.import_task.on_upload(
-            forward(lambda e: self.import_file(e.client, e.target.value.content))
+            forward(lambda e: self.files.import_file(e.client, e.target.value.content))
         )
         p.talk_upload.on_upload(forward(lambda e: self.talk.audio(e.target.value.content)))
         # viser 1.1 types scene.on_click for plain callbacks only, though it awaits coroutine
@@ -326,102 +229,10 @@ class StudioApp:
             return
         self.submit("guide", pose)
 
-    def download(self, client: viser.ClientHandle | None, kind: str) -> bytes | None:
-        """Export the taught task, its state chart or its URScript program as a file download
-        in the browser that asked; a program a real arm must not run is refused, saying why."""
-        from studio.urscript.segments import ProgramError
-
-        try:
-            data = self.export_bytes(kind)
-        except ProgramError as exc:
-            self.panels.say_files("**URScript not exported**: {}", exc)
-            self._tell(client, "URScript not exported", str(exc), "red")
-            return None
-        if data is None:
-            self._tell(
-                client,
-                "Nothing to export yet",
-                "Teach an object and a destination first.",
-                "yellow",
-            )
-            return None
-        name = f"{self.session.scene.name}-{EXPORT_NAMES[kind]}"
-        if client is not None:
-            client.send_file_download(name, data, save_immediately=True)
-        self.panels.say_files("Exported *{}* ({} bytes).", name, len(data))
-        return data
-
-    def download_recording(self, client: viser.ClientHandle | None) -> bytes | None:
-        """The recording so far (every line handed to the writer is flushed first)."""
-        if self.recording is None:
-            self._tell(
-                client, "Not recording", "This studio was started with --no-record.", "yellow"
-            )
-            return None
-        self.recording.recorder.flush()
-        path = self.recording.path
-        data = path.read_bytes()
-        if client is not None:
-            client.send_file_download(path.name, data, save_immediately=True)
-        self.panels.say_study("Downloaded *{}* ({} bytes).", path.name, len(data))
-        return data
-
-    def export_bytes(self, kind: str) -> bytes | None:
-        if kind == "urscript":
-            return self._urscript_bytes()
-        with self.session.lock:
-            doc = (
-                self.session.docs.export_task_json()
-                if kind == "task"
-                else self.session.docs.export_statechart_json()
-            )
-        return None if doc is None else (json.dumps(doc, indent=2) + "\n").encode()
-
-    def _urscript_bytes(self) -> bytes | None:
-        """The taught task as a URScript program (the defaults of ``studio export``)."""
-        from studio import __version__
-        from studio.urscript.emit import ExportOptions
-        from studio.urscript.export import export_urscript
-
-        with self.session.lock:
-            task = self.session.docs.taught_task()
-        if task is None:
-            return None
-        scene = self.session.scene
-        text = export_urscript(
-            task,
-            scene,
-            ExportOptions(),
-            f"{scene.name}-task.json",
-            __version__,
-            ideal_cell=self.session.ghost_cell,
-        )
-        return text.encode()
-
-    def import_file(self, client: viser.ClientHandle | None, content: bytes) -> None:
-        """An uploaded task file, validated by the session; a bad one changes nothing and says why."""
-        self.inputs.put(lambda: self._import(client, content))
-
-    def _import(self, client: viser.ClientHandle | None, content: bytes) -> None:
-        text = content.decode("utf-8", errors="replace")
-        failed = self._apply(Event(0, "import", text, None))
-        if failed is not None:
-            self.panels.say_files("**Import failed**, nothing changed: {}", failed)
-            self._tell(client, "Import failed", failed, "red")
-            return
-        self.panels.say_files("Task imported.")
-
     def _autosave_problem(self, message: str) -> None:
         """Said once per failure, on stderr and to every browser."""
         log.warning(message)
-        self._tell(None, "Autosave", message, "red")
-
-    def _tell(
-        self, client: viser.ClientHandle | None, title: str, body: str, color: NotifyColor
-    ) -> None:
-        targets = [client] if client is not None else list(self.server.get_clients().values())
-        for c in targets:
-            c.add_notification(title, body, auto_close_seconds=NOTIFY_SECONDS, color=color)
+        self.files.tell(None, "Autosave", message, "red")
 
     # ----- output -------------------------------------------------------------
     def snapshot(self) -> Snapshot:
@@ -484,7 +295,7 @@ class StudioApp:
         self.view.show_taught(snap.taught or {})
         self.stats.panel_updates += 1
         for text in snap.new_robot_turns:
-            self._tell(None, "Robot", text, "blue")
+            self.files.tell(None, "Robot", text, "blue")
         self._published_revision = snap.revision
         self._panels_at = time.monotonic()
 

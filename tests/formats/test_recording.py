@@ -65,7 +65,9 @@ def test_a_session_in_the_studio_is_recorded_and_replays_to_the_same_task(scene,
     r.app.panels.participant.value = "P01b"  # typed into the Study folder
     r.app.panels.save_labels.value = True
     r.app.settle()
-    downloaded = r.app.download_recording(None)  # the Download recording button: the file so far
+    downloaded = r.app.files.download_recording(
+        None
+    )  # the Download recording button: the file so far
     assert downloaded is not None and downloaded == r.path.read_bytes()
     assert b'"label":{"participant":"P01b"}' in downloaded and b'"outcome"' not in downloaded
     path = r.close()
@@ -107,15 +109,15 @@ def test_an_imported_task_is_recorded_and_replayed(scene, urdf, tmp_path):
     """Import task uploads are inputs too: a bad one changes nothing, a good one is the task."""
     first = RecordedStudio(scene, tmp_path / "a", urdf, "P04", "import")
     SCRIPTS["typed_only"](first)
-    exported = first.app.export_bytes("task")
+    exported = first.app.files.export_bytes("task")
     first.close()
     assert exported is not None
     r = RecordedStudio(scene, tmp_path / "b", urdf, "P04", "import")
     r.wait(1.0)
-    r.app.import_file(None, b'{"format": "teachin-task/1", "nonsense": true}')
+    r.app.files.import_file(None, b'{"format": "teachin-task/1", "nonsense": true}')
     r.app.settle()
     assert "Import failed" in r.app.panels.files_status.content
-    r.app.import_file(None, exported)
+    r.app.files.import_file(None, exported)
     r.app.settle()
     r.run()
     path = r.close()

@@ -137,19 +137,19 @@ def test_no_rejects_and_the_prompt_lists_candidates(studio):
 def test_export_import_and_autosave(studio, scene, tmp_path):
 
     app = studio
-    assert app.download(None, "task") is None  # nothing taught yet
+    assert app.files.download(None, "task") is None  # nothing taught yet
     teach_by_pointing(app)
-    data = app.download(None, "task")
+    data = app.files.download(None, "task")
     task = task_from_json(json.loads(data), scene)
     assert task.to_json() == json.loads(data)
-    chart = json.loads(app.export_bytes("statechart"))
+    chart = json.loads(app.files.export_bytes("statechart"))
     assert "states" in json.dumps(chart)
     before = app.session.docs.params_json()
-    app.import_file(None, b'{"format": "teachin-task/1", "nonsense": true}')
+    app.files.import_file(None, b'{"format": "teachin-task/1", "nonsense": true}')
     app.settle()
     assert "Import failed" in app.panels.files_status.content
     assert app.session.docs.params_json() == before
-    app.import_file(None, data)
+    app.files.import_file(None, data)
     app.settle()
     assert "imported" in app.panels.files_status.content
     assert app.session.docs.params_json()["object"] == "red_cube"

@@ -15,11 +15,11 @@ def test_the_button_is_disabled_until_a_task_is_taught_and_then_downloads_a_prog
     app = studio
     app.publish()
     assert app.panels.export_urscript.disabled
-    assert app.download(None, "urscript") is None  # nothing taught yet
+    assert app.files.download(None, "urscript") is None  # nothing taught yet
     teach_by_pointing(app)
     app.publish()
     assert not app.panels.export_urscript.disabled
-    data = app.download(None, "urscript")
+    data = app.files.download(None, "urscript")
     assert (
         data is not None and "Exported *workbench-task.script*" in app.panels.files_status.content
     )
@@ -38,7 +38,7 @@ def test_a_program_a_real_arm_must_not_run_is_refused_in_the_files_panel(studio,
         raise ProgramError("G: straight down to the grasp: cannot reach (0.550, -0.180, 0.025)")
 
     monkeypatch.setattr(export, "task_program", refuse)  # the panel's part: saying why
-    assert app.download(None, "urscript") is None
+    assert app.files.download(None, "urscript") is None
     status = app.panels.files_status.content
     assert "URScript not exported" in status and "cannot reach" in status
 
