@@ -15,8 +15,8 @@ from studio.dialogue.language import Understanding
 from studio.speech.heard import Heard
 
 #: A reading less sure than this (its least sure word's posterior) is asked back. Measured on
-#: the bench corpus: at 0.7 no confident misreading at 20 or 10 dB (one in 82 clean); at 0.5, two
-#: at 20 dB.
+#: the bench corpus: at 0.7 no confident misreading at 20 or 10 dB (one in 82 clean, none in 91);
+#: at 0.5, two at 20 dB.
 CONFIDENT = 0.7
 
 

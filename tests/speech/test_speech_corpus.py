@@ -44,7 +44,7 @@ def test_no_reading_of_speech_is_a_wrong_move(corpus, snr):
     strict=True,
     raises=AssertionError,
     reason="not reached yet: on espeak-ng speech pocketsphinx's en-us model gives frames that "
-    "agree with typed ones on 52 % of the corpus at 20 dB and 42 % at 10 dB (docs/speech.md, "
+    "agree with typed ones on 48 % of the corpus at 20 dB and 43 % at 10 dB (docs/speech.md, "
     "bench/speech.py)",
 )
 @pytest.mark.parametrize("snr, agreement", [(20.0, 0.95), (10.0, 0.85)])
