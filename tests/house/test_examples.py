@@ -28,6 +28,8 @@ CHECKED = {
     "04_program.jsonl",
     "05_export_urscript.sh",
     "06_study_report.sh",
+    "07_spoken.jsonl",
+    "07_spoken",
 }
 
 
@@ -62,7 +64,7 @@ def test_every_example_says_what_it_shows():
             head = path.read_text(encoding="utf-8").splitlines()[:3]
             assert any(path.name[:2] in line for line in head), path
     readme = (EXAMPLES / "README.md").read_text(encoding="utf-8")
-    for name in CHECKED - {"README.md"}:
+    for name in CHECKED - {"README.md", "07_spoken"}:  # the folder is the script's audio
         assert f"`{name}`" in readme and f"examples/{name}" in readme, name
 
 
@@ -110,3 +112,19 @@ def test_06_the_report_covers_the_six_recordings(tmp_path):
     assert out[0].endswith("report.html (6 sessions)")
     assert out[-1].split(",")[:3] == ["file", "participant", "condition"]
     assert "<svg" in (tmp_path / "report.html").read_text()
+
+
+@pytest.mark.speech
+def test_07_the_spoken_session_teaches_and_runs_as_the_typed_one(capsys):
+    """The paper's session from the committed WAVs (tools/make_spoken_example.py made them):
+    the click on "this" is the blue cube, the spoken correction the red cube, then "go"."""
+    result = run_script("07_spoken.jsonl", capsys)
+    assert result["state"] == "Done" and result["execution"]["status"] == "success"
+    assert result["params"]["object"] == "red_cube" and result["params"]["destination"] == "box"
+    spoken = [t for t in result["transcript"] if t.get("spoken")]
+    assert [t["text"] for t in spoken] == [
+        "robot could you pick this and place it inside the box",
+        "no the red cube",
+        "go",
+    ]
+    assert "Do you mean the blue cube?" in [t["text"] for t in result["transcript"]]
