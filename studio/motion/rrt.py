@@ -10,6 +10,7 @@ budget is CPU time of the planning thread, so a loaded machine gets the same sea
 from __future__ import annotations
 
 import time
+import zlib
 
 import numpy as np
 from ompl import base as ob
@@ -22,7 +23,6 @@ from studio.motion.collision import CollisionModel
 PLANNER_RANGE = 0.6
 
 ou.setLogLevel(ou.LogLevel.LOG_WARN)
-ou.RNG.setSeed(12)  # repeatable plans: the same scene and task give the same motion
 
 
 class _BatchedMotionValidator(ob.MotionValidator):
@@ -45,6 +45,7 @@ def rrt_connect(
 ) -> list[np.ndarray] | None:
     """RRT-Connect from any of ``starts`` (K, 6) to any of ``goals``, within ``limits`` (widened
     to hold them all), None if nothing is found within ``timeout``."""
+    _seed_for(starts, goals)
     space = ob.RealVectorStateSpace(6)
     bounds = ob.RealVectorBounds(6)
     ends = np.vstack([starts, goals])
@@ -75,6 +76,17 @@ def rrt_connect(
         return None
     found = setup.getSolutionPath()
     return [np.array(found.getState(k)[0:6], dtype=float) for k in range(found.getStateCount())]
+
+
+def _seed_for(starts: np.ndarray, goals: np.ndarray) -> None:
+    """Seed OMPL from the query itself, so the same query plans the same path in any process
+    and in any order (a preview, its Run, an export, a replay). OMPL draws each new sampler's
+    seed from one generator; reseeding it before the planner is built fixes them all. OMPL
+    logs an error when reseeded after its first draw, which is the point here: silenced."""
+    key = np.ascontiguousarray(np.round(np.vstack([starts, goals]), 6)).tobytes()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(zlib.crc32(key) or 1)
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
 
 
 def _state(space: ob.RealVectorStateSpace, q: np.ndarray) -> ob.State:
