@@ -11,7 +11,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import viser
 from cells import new_session
+from waiting import wait_until  # noqa: F401  (the browser tests import it from here)
 
 ROOT = Path(__file__).resolve().parent.parent
 ARTIFACTS = ROOT / "artifacts"
@@ -125,17 +126,6 @@ def chromiums(count: int, extra_args: tuple[str, ...] = ()) -> Iterator[list[Any
                 shutil.rmtree(profile, ignore_errors=True)
 
 
-def wait_until(predicate: Callable[[], Any], timeout: float = 20.0, what: str = "condition") -> Any:
-    """Poll the server-side state (the truth) until ``predicate`` holds."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
-
-
 def open_studio(
     context: Any, studio: RunningStudio, known: int = 0, dismiss: bool = True
 ) -> tuple[Any, viser.ClientHandle]:
@@ -239,3 +229,13 @@ def click_twin(page: Any, client: viser.ClientHandle, session: Any, twin_id: str
     twin = session.scene.twin(twin_id)
     x, y = project(client, canvas_box(page), (*twin.position[:2], twin.top_z))
     page.mouse.click(x, y)
+
+
+def download(page: Any, tab: str, button: str, to: Path, timeout_s: float = 60.0) -> Any:
+    """Open the panel ``tab``, press ``button`` and save what the browser downloads to ``to``;
+    Playwright's download (its ``suggested_filename``, say)."""
+    page.get_by_text(tab, exact=True).click()
+    with page.expect_download(timeout=timeout_s * 1000) as started:
+        page.get_by_role("button", name=button).click()
+    started.value.save_as(to)
+    return started.value

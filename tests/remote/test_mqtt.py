@@ -19,6 +19,7 @@ from typing import Any
 
 import paho.mqtt.client as mqtt
 import pytest
+from waiting import wait_until
 
 from studio.execution.placement import PickPlace
 from studio.execution.skill import Execution, run_blocking
@@ -102,15 +103,6 @@ class Raw:
     def close(self) -> None:
         self.c.loop_stop()
         self.c.disconnect()
-
-
-def wait_until(check: Callable[[], Any], timeout: float, what: str) -> Any:
-    deadline = time.monotonic() + timeout
-    while not (value := check()):
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.02)
-    return value
 
 
 def run(robot: MqttRobot, command: Command, timeout: float = 20.0) -> CommandResult:

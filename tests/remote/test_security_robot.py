@@ -19,6 +19,7 @@ from pathlib import Path
 
 import paho.mqtt.client as mqtt
 import pytest
+from waiting import wait_until
 
 from studio.remote.broker import Broker, terminate
 from studio.remote.client import STATE_SILENCE, connect_robot
@@ -89,16 +90,6 @@ def present(peer: Peer, topics: Topics, client: str) -> None:
     peer.send(topics.studio_connection(client), body, retain=True)
 
 
-def wait_for(predicate, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
 def distance(a, b) -> float:
     return max(abs(x - y) for x, y in zip(a, b, strict=True))
 
@@ -131,7 +122,7 @@ def test_a_command_from_no_present_studio_is_refused_with_a_reason(broker, tmp_p
         try:
             start = studio.state().joints
             attacker.send(topics.of("command"), command("stranger-1", "stranger", FAR))
-            (result,) = wait_for(lambda: attacker.results("stranger-1"), 10, "the refusal")
+            (result,) = wait_until(lambda: attacker.results("stranger-1"), 10, "the refusal")
             assert result["status"] == "error" and "no studio" in result["message"]
             time.sleep(1.0)
             assert distance(studio.state().joints, start) < 1e-3
@@ -148,9 +139,11 @@ def test_a_command_id_run_before_a_restart_is_not_run_again(broker, tmp_path):
     present(peer, topics, "p1")
     robot = robot_process(broker, "ledger", tmp_path)
     try:
-        wait_for(lambda: any(t.endswith("/state") for _, t, _ in list(peer.heard)), 60, "the robot")
+        wait_until(
+            lambda: any(t.endswith("/state") for _, t, _ in list(peer.heard)), 60, "the robot"
+        )
         peer.send(topics.of("command"), command("p1-move-1", "p1", NEAR))
-        (first,) = wait_for(lambda: peer.results("p1-move-1"), 60, "the first result")
+        (first,) = wait_until(lambda: peer.results("p1-move-1"), 60, "the first result")
         assert first["status"] == "ok", first
         terminate(robot)
         robot = robot_process(broker, "ledger", tmp_path)
@@ -158,7 +151,7 @@ def test_a_command_id_run_before_a_restart_is_not_run_again(broker, tmp_path):
         try:
             before = studio.state().joints
             peer.send(topics.of("command"), command("p1-move-1", "p1", FAR))  # the same id
-            wait_for(lambda: len(peer.results("p1-move-1")) >= 2, 10, "the answer again")
+            wait_until(lambda: len(peer.results("p1-move-1")) >= 2, 10, "the answer again")
             time.sleep(2.0)
             assert distance(studio.state().joints, before) < 1e-3  # not run a second time
             again = peer.results("p1-move-1")[-1]
@@ -212,7 +205,7 @@ def test_a_flood_of_commands_never_silences_the_state_stream(broker, tmp_path):
                 return [d for _, tp, d in listener.heard
                         if tp.endswith("/result") and "too many commands" in d["message"]]  # fmt: skip
 
-        wait_for(refusals, 30, "a refusal saying why")
+        wait_until(refusals, 30, "a refusal saying why")
         with listener.lock:
             states = [t for t, topic, _ in listener.heard if topic.endswith("/state")]
             results = [d for _, topic, d in listener.heard if topic.endswith("/result")]

@@ -20,6 +20,7 @@ from conftest_browser import (
     chromiums,
     click_twin,
     command_box,
+    download,
     open_studio,
     project,
     running_studio,
@@ -101,11 +102,8 @@ def test_export_downloads_a_valid_taught_task(tmp_path):
         send(page, s, "pick the red cube and place it in the box")
         answer_yes_until_execute(page, s)
         wait_until(lambda: s.docs.export_task_json() is not None, 20, "a taught task")
-        page.get_by_text("Files", exact=True).click()
-        with page.expect_download(timeout=30_000) as download:
-            page.get_by_role("button", name="Export task").click()
         path = tmp_path / "task.json"
-        download.value.save_as(path)
+        download(page, "Files", "Export task", path, 30)
         data = json.loads(path.read_text())
         task = task_from_json(data, s.scene)
         assert task.to_json()["format"] == "teachin-task/1"

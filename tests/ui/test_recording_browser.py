@@ -23,6 +23,7 @@ from conftest_browser import (
     canvas_box,
     chromium,
     command_box,
+    download,
     open_studio,
     project,
     running_studio,
@@ -78,13 +79,10 @@ def test_a_session_taught_in_chromium_replays_to_the_same_task_and_outcome(tmp_p
         page.get_by_role("button", name="Run task").click()
         outcome = wait_until(lambda: s.execution_outcome, 90, "the execution to finish")
         assert outcome["status"] == "success"
-        page.get_by_text("Study", exact=True).click()
-        with page.expect_download(timeout=30_000) as download:
-            page.get_by_role("button", name="Download recording").click()
         got = tmp_path / "downloaded.jsonl"
-        download.value.save_as(got)
+        downloaded = download(page, "Study", "Download recording", got, 30)
         so_far = read_recording(got)  # the session so far, as a person hands it over
-        assert download.value.suggested_filename == recorder.path.name
+        assert downloaded.suggested_filename == recorder.path.name
         assert [e.kind for e in so_far.events][:2] == ["say", "point"] and not so_far.complete
         time.sleep(0.5)
     ARTIFACTS.mkdir(exist_ok=True)  # kept: tests/data/recordings/ holds one such recording

@@ -49,6 +49,7 @@ def test_the_button_downloads_the_program_in_a_real_browser(tmp_path):
     from conftest_browser import (
         answer_yes_until_execute,
         chromium,
+        download,
         open_studio,
         running_studio,
         send,
@@ -61,11 +62,8 @@ def test_the_button_downloads_the_program_in_a_real_browser(tmp_path):
         send(page, s, "pick the red cube and place it in the box")
         answer_yes_until_execute(page, s)
         wait_until(lambda: s.docs.export_task_json() is not None, 20, "a taught task")
-        page.get_by_text("Files", exact=True).click()
-        with page.expect_download(timeout=60_000) as download:
-            page.get_by_role("button", name="Export URScript").click()
         path = tmp_path / "task.script"
-        download.value.save_as(path)
+        download(page, "Files", "Export URScript", path)
         script = parse_script(path.read_text())
         assert script.header["object"][0].startswith("red_cube -> box")
         cell = kinematic_cell(s.scene)
