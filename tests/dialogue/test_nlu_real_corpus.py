@@ -20,16 +20,6 @@ from studio.scene import Scene, Twin, load_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = ROOT / "tests" / "data" / "nlu" / "real"
-PHENOMENA = {
-    "plain",
-    "undeclared_part",
-    "landmark_modifier",
-    "relation_destination",
-    "middle_of_group",
-    "unsupported_verb",
-    "unknown_modifier",
-    "multi_move",
-}
 RELATIONS = {"right_of", "left_of", "front_of", "behind", "near"}
 FILES = sorted(CORPUS.glob("*_dev.jsonl")) + sorted(CORPUS.glob("*_blind.jsonl"))
 
@@ -96,11 +86,12 @@ def test_every_source_has_a_dev_and_a_blind_part_of_the_planned_size() -> None:
 
 
 def test_every_scene_loads_and_every_label_names_what_its_scene_has() -> None:
+    phenomena = set(_bench().PHENOMENA)  # what the bench reports by
     for name, k, row in _rows():
         where = f"{name}:{k}"
         scene = _scene(row["scene"])
-        assert row["phenomenon"] in PHENOMENA, where
-        assert set(row.get("also", [])) <= PHENOMENA, where
+        assert row["phenomenon"] in phenomena, where
+        assert set(row.get("also", [])) <= phenomena, where
         assert row["source"].split()[0] in {"LIBERO", "CALVIN"}, where
         params = row["expected"]["params"]
         if params["object"] is not None:
